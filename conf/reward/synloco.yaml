@@ -1,0 +1,33 @@
+# SYNLOCO Table I (reward functions and weights): reward = sum(weight * term * dt).
+# The keys are the arguments of synloco.rewards.make_reward_transform, so
+# hydra.utils.instantiate(cfg.reward) builds the reward transform.
+# Each term's unweighted value is logged under ("reward_terms", name).
+_target_: synloco.rewards.make_reward_transform
+_convert_: all
+
+dt: 0.02  # [s] policy period: 4 physics steps of 0.005 s (SPEC Sec. 1)
+
+terms:  # name: weight; weight 0 = computed and logged, not added
+  tracking_lin_vel: 1.0
+  tracking_ang_vel: 0.5
+  lin_vel_z: -2.0
+  ang_vel_xy: -0.05
+  orientation: -5.0
+  base_height: -1.0
+  joint_acc: -1.0e-7
+  action_rate: -0.005
+  self_collision: -0.001
+  feet_air_time: 1.5
+  foot_position: 0.3
+
+# Term parameters (each goes to the selected terms that accept it).
+tracking_sigma: 0.25  # [m^2/s^2] linear, [rad^2/s^2] angular velocity tracking
+# SPEC Sec. 5 [resolved]: h* is the Go1's nominal trunk height in the simulator
+# (about 0.26-0.27 m in the MuJoCo home pose); the paper's 0.317 m is the real robot's.
+base_height_target: 0.27  # [m]
+base_height_sigma: 8.1e-4  # [m^2]
+air_time_target: 0.5  # [s] air time that breaks even
+# Gate of legged_gym (not in the paper's table): no air-time reward while
+# ||v*_xy|| <= this [m/s]. null = no gate, the paper's formula taken literally.
+air_time_min_command: 0.1
+foot_position_sigma: 0.02  # [m^2]

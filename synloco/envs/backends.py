@@ -1,0 +1,93 @@
+"""Physics backends: N Go1 simulations behind one small array interface.
+
+The task logic (:mod:`synloco.envs.task`) only sees this interface, so the
+dm-control task (one ``dm_control.mujoco.Physics``) and the batched TorchRL env
+(``mujoco.batch.Batch``, N simulations on a thread pool) share every line of it.
+
+Every array attribute is a live ``(N, ...)`` float64 view: writes to ``qpos``,
+``qvel`` and ``ctrl`` are the simulations' state; ``sensordata`` and
+``site_xpos`` are current after :meth:`step` and :meth:`forward`.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import mujoco.batch
+import numpy as np
+
+VEL = int(mujoco.mjtStage.mjSTAGE_VEL)
+NONE = int(mujoco.mjtStage.mjSTAGE_NONE)
+
+
+class BatchBackend:
+    """``mujoco.batch.Batch`` over ``n`` copies of ``model`` on ``nthread`` threads."""
+
+    def __init__(self, model: mujoco.MjModel, n: int, nthread: int = 1):
+        if n < 1:
+            raise ValueError(f"number of robots must be >= 1, got {n!r}")
+        self.model, self.n = model, n
+        self.batch = b = mujoco.batch.Batch(model, nsim=n, nthread=nthread)
+        self.qpos, self.qvel, self.ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
+        self.sensordata, self.site_xpos = b.bind("sensordata"), b.bind("site_xpos")
+        self._time = b.bind("time")
+        b.reset(keyframe=0)
+        self._mass = self._friction = None
+
+    def step(self, nsub: int) -> None:
+        """``nsub`` calls of ``mj_step``; positions, velocities and sensors then current."""
+        self.batch.step(nstep=nsub, stage=VEL)
+
+    def forward(self, ids: np.ndarray) -> None:
+        """Recompute derived quantities of robots ``ids`` after their state was written."""
+        if len(ids):
+            self.batch.forward(ids=ids, stage=VEL)
+
+    def reset(self, ids: np.ndarray) -> None:
+        """Robots ``ids`` back to the model's "home" keyframe (state only)."""
+        if len(ids):
+            self.batch.reset(ids=ids, keyframe=0, stage=NONE)
+
+    def set_mass_friction(self, ids: np.ndarray, body: int, mass: np.ndarray,
+                          geoms: np.ndarray, friction: np.ndarray) -> None:
+        """Per-robot mass of ``body`` [kg] and sliding friction of ``geoms``; no recompile."""
+        if self._mass is None:
+            self._mass = self.batch.expand("body_mass")
+            self._friction = self.batch.expand("geom_friction")
+        self._mass[ids, body] = mass
+        self._friction[np.ix_(ids, geoms, [0])] = friction[:, None, None]
+        self.batch.set_const(ids=ids)
+
+    def time(self) -> np.ndarray:
+        """(N,) simulation time [s]; MuJoCo sets it to 0 when it resets a blown-up robot."""
+        return self._time.reshape(self.n)
+
+
+class PhysicsBackend:
+    """One ``dm_control.mujoco.Physics`` as a batch of size 1 (views with a leading axis)."""
+
+    def __init__(self, physics):
+        self.physics = physics
+        self.model, self.n = physics.model.ptr, 1
+        d = physics.data
+        self.qpos, self.qvel, self.ctrl = d.qpos[None], d.qvel[None], d.ctrl[None]
+        self.sensordata, self.site_xpos = d.sensordata[None], d.site_xpos[None]
+
+    def step(self, nsub: int) -> None:
+        self.physics.step(nsub)
+
+    def forward(self, ids: np.ndarray) -> None:
+        if len(ids):
+            self.physics.forward()
+
+    def reset(self, ids: np.ndarray) -> None:
+        if len(ids):
+            mujoco.mj_resetDataKeyframe(self.physics.model.ptr, self.physics.data.ptr, 0)
+
+    def set_mass_friction(self, ids, body, mass, geoms, friction) -> None:
+        m = self.physics.model
+        m.body_mass[body] = mass[0]
+        m.geom_friction[geoms, 0] = friction[0]
+        mujoco.mj_setConst(m.ptr, self.physics.data.ptr)
+
+    def time(self) -> np.ndarray:
+        return np.array([self.physics.data.time])

@@ -1,0 +1,151 @@
+"""The batched TorchRL env: N Go1 robots stepped by ``mujoco.batch`` on threads.
+
+All task semantics live in :class:`synloco.envs.task.Go1Task`; this file only
+builds specs, converts arrays to float32 tensors and handles partial resets
+(the "plumbing", STYLE.md point 2)::
+
+    >>> from synloco.envs.batched import Go1Env
+    >>> env = Go1Env(num_envs=8)
+    >>> td = env.rollout(5)
+    >>> td["next", "observation"].shape
+    torch.Size([8, 5, 49])
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Bounded, Composite, Unbounded
+from torchrl.envs import EnvBase
+
+from synloco import keys as K
+from synloco.envs.backends import BatchBackend
+from synloco.envs.go1_model import ModelConfig, build_scene
+from synloco.envs.task import OBS_DIM, Go1Task, TaskConfig
+from synloco.modules.kinematics import foot_positions
+
+#: every key the env writes besides the observation: (shape per robot, dtype)
+FEATURE_SPECS: dict[str, tuple[tuple[int, ...], torch.dtype]] = {
+    K.COMMANDS: ((3,), torch.float32),
+    K.BASE_LIN_VEL: ((3,), torch.float32),
+    K.BASE_ANG_VEL: ((3,), torch.float32),
+    K.PROJECTED_GRAVITY: ((3,), torch.float32),
+    K.BASE_HEIGHT: ((1,), torch.float32),
+    K.JOINT_POS: ((12,), torch.float32),
+    K.JOINT_VEL: ((12,), torch.float32),
+    K.JOINT_ACC: ((12,), torch.float32),
+    K.LAST_ACTION: ((12,), torch.float32),
+    K.PREV_ACTION: ((12,), torch.float32),
+    K.JOINT_BASE: ((12,), torch.float32),
+    K.JOINT_TARGET: ((12,), torch.float32),
+    K.FOOT_CONTACT: ((4,), torch.bool),
+    K.FOOT_FIRST_CONTACT: ((4,), torch.bool),
+    K.FOOT_AIR_TIME: ((4,), torch.float32),
+    K.FOOT_POS_B: ((4, 3), torch.float32),
+    K.FOOT_POS_DES_B: ((4, 3), torch.float32),
+    K.FOOT_COLLISIONS: ((1,), torch.float32),
+    K.PHYSICS_UNSTABLE: ((1,), torch.bool),
+}
+
+
+def observation_composite(batch: tuple[int, ...]) -> Composite:
+    """The observation spec shared by the batched env and the dm-control task."""
+    specs = {K.OBSERVATION: Unbounded((*batch, OBS_DIM), dtype=torch.float32)}
+    for key, (shape, dtype) in FEATURE_SPECS.items():
+        specs[key] = Unbounded((*batch, *shape), dtype=dtype)
+    return Composite(specs, shape=batch)
+
+
+def features_to_tensors(task: Go1Task, obs: np.ndarray) -> dict[str, torch.Tensor]:
+    """Task arrays -> the env's output tensors (float32 / bool), FK of the baseline added."""
+    out = {K.OBSERVATION: torch.as_tensor(obs, dtype=torch.float32)}
+    for key, (_, dtype) in FEATURE_SPECS.items():
+        if key == K.FOOT_POS_DES_B:
+            continue
+        out[key] = torch.as_tensor(task.features[key]).to(dtype)
+    with torch.no_grad():
+        out[K.FOOT_POS_DES_B] = foot_positions(out[K.JOINT_BASE])
+    return out
+
+
+class Go1Env(EnvBase):
+    """SYNLOCO's Go1 task for ``num_envs`` robots (SPEC Sec. 1, 4, 6), float32 on the CPU.
+
+    Args:
+        num_envs: robots N (the env's ``batch_size`` is ``[N]``).
+        model: scene options (:class:`~synloco.envs.go1_model.ModelConfig`).
+        task: task options (:class:`~synloco.envs.task.TaskConfig`).
+        nthread: threads of MuJoCo's batched stepping.
+        seed: seed of the task's random draws (commands, spawn, noise, pushes, DR).
+        action_clip: actions are clipped to [-action_clip, action_clip].
+
+    Inputs: ``"action"`` (N, 12) residual; optional ``"q_cpg"`` (N, 12), the planner's
+    baseline joint positions (the default pose when absent). Outputs: ``"observation"``
+    and every key of :mod:`synloco.keys`. The env's own ``"reward"`` is zero: reward
+    terms are transforms (:mod:`synloco.rewards`). A robot whose physics blows up is
+    terminated with ``"physics_unstable"`` set, and :attr:`num_unstable` counts them.
+    """
+
+    def __init__(self, num_envs: int = 16, model: ModelConfig | None = None,
+                 task: TaskConfig | None = None, nthread: int = 1, seed: int = 0,
+                 action_clip: float = 10.0, device: str = "cpu"):
+        super().__init__(batch_size=torch.Size([num_envs]), device=device)
+        self.model_cfg = model or ModelConfig()
+        self.task_cfg = task or TaskConfig()
+        self.mj_model = build_scene(self.model_cfg)
+        self.backend = BatchBackend(self.mj_model, num_envs, nthread=nthread)
+        self.task = Go1Task(self.backend, self.task_cfg, self.model_cfg, seed=seed)
+        self._obs = np.zeros((num_envs, OBS_DIM))
+        batch = (num_envs,)
+        self.observation_spec = observation_composite(batch)
+        self.action_spec = Bounded(-action_clip, action_clip, (*batch, 12), dtype=torch.float32)
+        self.reward_spec = Unbounded((*batch, 1), dtype=torch.float32)
+        self.done_spec = Composite(
+            done=Bounded(0, 1, (*batch, 1), dtype=torch.bool),
+            terminated=Bounded(0, 1, (*batch, 1), dtype=torch.bool),
+            truncated=Bounded(0, 1, (*batch, 1), dtype=torch.bool), shape=batch)
+
+    @property
+    def num_unstable(self) -> int:
+        """Robots terminated and reset after a physics blow-up since construction."""
+        return self.task.num_unstable
+
+    @property
+    def control_dt(self) -> float:
+        """Policy step [s]."""
+        return self.task.dt
+
+    def _outputs(self) -> TensorDict:
+        n = self.batch_size
+        return TensorDict(features_to_tensors(self.task, self._obs), batch_size=n)
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        mask = None if tensordict is None else tensordict.get("_reset", None)
+        ids = np.arange(self.batch_size[0]) if mask is None else \
+            np.flatnonzero(mask.reshape(-1).cpu().numpy())
+        self.task.reset(ids)
+        self._obs[ids] = self.task.observation(ids)
+        out = self._outputs()
+        zeros = torch.zeros((*self.batch_size, 1), dtype=torch.bool)
+        out.update({"done": zeros, "terminated": zeros.clone(), "truncated": zeros.clone()})
+        return out
+
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        action = tensordict.get("action").detach().cpu().numpy()
+        q_base = tensordict.get(K.Q_BASE_INPUT, None)
+        q_base = None if q_base is None else q_base.detach().cpu().numpy()
+        time_before = self.backend.time().copy()
+        self.task.apply_action(action, q_base)
+        self.backend.step(self.task_cfg.n_substeps)
+        self.task.after_physics(time_before)
+        self._obs[:] = self.task.observation()
+        out = self._outputs()
+        term = torch.as_tensor(self.task.terminated)[:, None]
+        trunc = torch.as_tensor(self.task.truncated)[:, None]
+        out.update({"reward": torch.zeros((*self.batch_size, 1)), "terminated": term,
+                    "truncated": trunc, "done": term | trunc})
+        return out
+
+    def _set_seed(self, seed: int | None) -> None:
+        self.task.seed(0 if seed is None else int(seed))

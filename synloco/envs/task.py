@@ -1,0 +1,287 @@
+"""The Go1 locomotion task of SYNLOCO, written once over arrays of N robots.
+
+Both the dm-control task (:mod:`synloco.envs.dm_task`, N = 1) and the batched
+TorchRL env (:mod:`synloco.envs.batched`) drive this class through a physics
+backend (:mod:`synloco.envs.backends`); neither re-implements any of it.
+
+One policy step (SYNLOCO Sec. IV, SPEC Sec. 1, 4, 6):
+
+1. :meth:`Go1Task.apply_action`: ``q = q_base + action_scale * a`` (residual
+   hook: ``q_base`` is the planner's ``q_CPG`` or the default pose), then the
+   first-order filter ``s_t = 0.7 q_t + 0.3 s_{t-1}`` -> actuator targets.
+2. the backend runs ``n_substeps`` physics steps (the PD runs in ``mj_step``).
+3. :meth:`Go1Task.after_physics`: blow-up check, every reward input
+   (:data:`synloco.keys`), termination, time limit, then velocity pushes and
+   command resampling for the next step.
+4. :meth:`Go1Task.observation`: the noisy, scaled policy observation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from synloco import keys as K
+from synloco.envs.go1_model import DEFAULT_JOINT_POS, ModelConfig, sensor_layout, terrain_height
+
+TERMINATION_CONTACTS = ("trunk", "non_foot")
+
+
+@dataclasses.dataclass
+class TaskConfig:
+    """Task parameters; the paper's values unless noted (SPEC Sec. 1, 4, 6)."""
+
+    n_substeps: int = 4  # physics steps per policy step (200 Hz / 50 Hz)
+    episode_length_s: float = 20.0  # time limit, reported as truncation
+    action_scale: float = 0.25  # rad per unit action [resolved: legged_gym value]
+    filter_alpha: float = 0.7  # s_t = alpha q_t + (1 - alpha) s_{t-1}
+    # commands, uniform, resampled every command_resample_s
+    vx_range: tuple[float, float] = (-1.0, 1.0)  # m/s
+    vy_range: tuple[float, float] = (-1.0, 1.0)  # m/s
+    wz_range: tuple[float, float] = (-1.0, 1.0)  # rad/s
+    command_resample_s: float = 10.0
+    # spawn: in the air, default pose, small randomisation
+    spawn_height: float = 0.35  # m above the terrain
+    spawn_joint_noise: float = 0.05  # rad, uniform +-
+    spawn_yaw_range: float = math.pi  # rad, uniform +-
+    termination: str = "trunk"  # "trunk" or "non_foot" touching the ground
+    # domain randomisation (SPEC Sec. 6)
+    randomize: bool = True
+    trunk_mass_range: tuple[float, float] = (-1.0, 1.0)  # kg added at each reset
+    friction_range: tuple[float, float] = (0.5, 1.25)  # foot friction coefficient
+    push_interval_s: float = 15.0  # 0 disables pushes
+    push_max_vel: float = 1.8  # m/s, instant change of trunk v_xy in [-max, max]
+    # sensor noise (uniform +- bound, before scaling)
+    noise: bool = True
+    noise_ang_vel: float = 0.05  # rad/s
+    noise_gravity: float = 0.05
+    noise_joint_pos: float = 0.01  # rad
+    noise_joint_vel: float = 0.075  # rad/s
+    # observation scales (SPEC Sec. 4)
+    scale_lin_cmd: float = 2.0
+    scale_ang: float = 0.25
+    scale_joint_vel: float = 0.05
+    # blow-up guard: |qvel| above this [rad/s, m/s] counts as unstable
+    max_abs_qvel: float = 1000.0
+
+    def validate(self) -> None:
+        if self.termination not in TERMINATION_CONTACTS:
+            raise ValueError(f"Unknown termination {self.termination!r}; valid choices: "
+                             f"{list(TERMINATION_CONTACTS)}")
+        if self.n_substeps < 1:
+            raise ValueError(f"n_substeps must be >= 1, got {self.n_substeps!r}")
+        for name in ("vx_range", "vy_range", "wz_range", "trunk_mass_range", "friction_range"):
+            lo, hi = getattr(self, name)
+            if lo > hi:
+                raise ValueError(f"{name} must be (low, high) with low <= high, got {(lo, hi)}")
+
+
+OBS_DIM = 3 + 3 + 3 + 12 + 12 + 4 + 12  # = 49 (SPEC Sec. 4, planner signal excluded)
+
+
+def quat_to_mat(q: np.ndarray) -> np.ndarray:
+    """(N, 4) unit quaternions (w, x, y, z) -> (N, 3, 3) rotation matrices (body -> world)."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    return np.stack([
+        1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y),
+    ], axis=-1).reshape(-1, 3, 3)
+
+
+class Go1Task:
+    """Commands, pushes, noise, observation, termination and reward inputs for N robots."""
+
+    def __init__(self, backend, task_cfg: TaskConfig, model_cfg: ModelConfig, seed: int = 0):
+        task_cfg.validate()
+        self.cfg, self.model_cfg, self.backend = task_cfg, model_cfg, backend
+        self.n = n = backend.n
+        m = backend.model
+        self.dt = m.opt.timestep * task_cfg.n_substeps  # policy step [s]
+        self.max_steps = int(round(task_cfg.episode_length_s / self.dt))
+        self.resample_steps = max(1, int(round(task_cfg.command_resample_s / self.dt)))
+        self.push_steps = int(round(task_cfg.push_interval_s / self.dt)) if task_cfg.push_interval_s > 0 else 0
+        self.push_max_vel = task_cfg.push_max_vel
+        self.trunk_body = m.body("trunk").id
+        self.trunk_mass0 = float(m.body_mass[self.trunk_body])
+        self.foot_geoms = np.array([m.geom(leg).id for leg in K.LEG_NAMES])
+        self.foot_sites = np.array([m.site(leg).id for leg in K.LEG_NAMES])
+        self.layout = sensor_layout()
+        self.default_q = DEFAULT_JOINT_POS.copy()
+        self.rng = np.random.default_rng(seed)
+        self.num_unstable = 0  # robots reset after a physics blow-up, since construction
+        z = lambda *s: np.zeros((n, *s))
+        self.commands, self.filtered = z(3), np.tile(self.default_q, (n, 1))
+        self.last_action, self.prev_action = z(12), z(12)
+        self.q_base, self.q_target = np.tile(self.default_q, (n, 1)), np.tile(self.default_q, (n, 1))
+        self.last_joint_vel, self.joint_acc = z(12), z(12)
+        self.air_time, self.last_contact = z(4), np.zeros((n, 4), bool)
+        self.step_count = np.zeros(n, np.int64)
+        self.features: dict[str, np.ndarray] = {}
+        self.terminated, self.truncated = np.zeros(n, bool), np.zeros(n, bool)
+        self.unstable = np.zeros(n, bool)
+        self.last_push = np.zeros((n, 2))  # the latest push's dv_xy [m/s], for diagnostics
+
+    # ---- seeding / curriculum -------------------------------------------------
+    def seed(self, seed: int) -> None:
+        self.rng = np.random.default_rng(seed)
+
+    def set_push(self, interval_s: float | None = None, max_vel: float | None = None) -> None:
+        """Curriculum setter (SPEC Sec. 6): push interval [s] (0 = off) and max |dv_xy| [m/s]."""
+        if interval_s is not None:
+            self.push_steps = int(round(interval_s / self.dt)) if interval_s > 0 else 0
+        if max_vel is not None:
+            if max_vel < 0:
+                raise ValueError(f"push max_vel must be >= 0 m/s, got {max_vel!r}")
+            self.push_max_vel = float(max_vel)
+
+    # ---- episode start -------------------------------------------------------
+    def reset(self, ids: np.ndarray) -> None:
+        """Start new episodes for robots ``ids``: spawn in the air in the default pose."""
+        ids = np.asarray(ids, dtype=np.int64)
+        if not len(ids):
+            return
+        c, b, k, r = self.cfg, self.backend, len(ids), self.rng
+        if c.randomize:  # first: mj_setConst overwrites the state with qpos0
+            mass = self.trunk_mass0 + r.uniform(*c.trunk_mass_range, k)
+            fric = r.uniform(*c.friction_range, k)
+            b.set_mass_friction(ids, self.trunk_body, mass, self.foot_geoms, fric)
+        b.reset(ids)
+        q = self.default_q + r.uniform(-c.spawn_joint_noise, c.spawn_joint_noise, (k, 12))
+        yaw = r.uniform(-c.spawn_yaw_range, c.spawn_yaw_range, k)
+        xy = b.qpos[ids, 0:2]
+        b.qpos[ids, 2] = terrain_height(self.model_cfg, xy) + c.spawn_height
+        b.qpos[ids, 3:7] = np.stack([np.cos(yaw / 2), 0 * yaw, 0 * yaw, np.sin(yaw / 2)], -1)
+        b.qpos[ids, 7:19] = q
+        b.qvel[ids] = 0.0
+        b.ctrl[ids] = q
+        b.forward(ids)
+        self._sample_commands(ids)
+        self.filtered[ids] = q
+        self.q_base[ids] = self.default_q
+        self.q_target[ids] = q
+        self.last_action[ids] = self.prev_action[ids] = 0.0
+        self.last_joint_vel[ids] = b.qvel[ids, 6:18]
+        self.joint_acc[ids] = 0.0
+        self.air_time[ids] = 0.0
+        self.step_count[ids] = 0
+        self.terminated[ids] = self.truncated[ids] = self.unstable[ids] = False
+        self._compute_features(first_ids=ids)
+
+    def _sample_commands(self, ids: np.ndarray) -> None:
+        c, k = self.cfg, len(ids)
+        self.commands[ids] = np.stack([self.rng.uniform(*c.vx_range, k), self.rng.uniform(*c.vy_range, k),
+                                       self.rng.uniform(*c.wz_range, k)], -1)
+
+    # ---- one policy step -----------------------------------------------------
+    def apply_action(self, action: np.ndarray, q_base: np.ndarray | None = None) -> None:
+        """Residual hook and low-pass filter; writes the PD targets (SPEC Sec. 1)."""
+        action = np.asarray(action, dtype=np.float64).reshape(self.n, 12)
+        self.prev_action[:] = self.last_action
+        self.last_action[:] = action
+        self.q_base[:] = self.default_q if q_base is None else np.asarray(q_base).reshape(self.n, 12)
+        self.q_target[:] = self.q_base + self.cfg.action_scale * action
+        a = self.cfg.filter_alpha
+        self.filtered[:] = a * self.q_target + (1.0 - a) * self.filtered
+        self.backend.ctrl[:] = self.filtered
+
+    def after_physics(self, time_before: np.ndarray) -> None:
+        """Everything after the substeps: features, termination, pushes, commands."""
+        b, c = self.backend, self.cfg
+        expected = time_before + self.dt - 0.5 * b.model.opt.timestep
+        state_bad = ~np.isfinite(b.qpos).all(1) | ~np.isfinite(b.qvel).all(1) | \
+            (np.abs(b.qvel) > c.max_abs_qvel).any(1)
+        self.unstable[:] = state_bad | (b.time() < expected)
+        bad = np.flatnonzero(self.unstable)
+        if len(bad):  # keep NaN out of every output: rest those robots where they stand
+            self.num_unstable += len(bad)
+            b.reset(bad)
+            b.qpos[bad, 2] = 1.0
+            b.forward(bad)
+        self.step_count += 1
+        self._compute_features()
+        contacts = self.backend.sensordata
+        touch = contacts[:, self.layout["trunk_ground"]].sum(1)
+        if c.termination == "non_foot":
+            touch = touch + contacts[:, self.layout["leg_ground"]].sum(1)
+        self.terminated[:] = (touch > 0) | self.unstable
+        self.truncated[:] = (self.step_count >= self.max_steps) & ~self.terminated
+        self._push()
+        resample = np.flatnonzero(self.step_count % self.resample_steps == 0)
+        self._sample_commands(resample)  # the next decision already sees the new command
+        self.features[K.COMMANDS] = self.commands.copy()
+
+    def _push(self) -> None:
+        """Instant change of trunk v_xy, uniform in [-max, max] (SPEC Sec. 6)."""
+        if not self.push_steps or not self.cfg.randomize:
+            return
+        ids = np.flatnonzero(self.step_count % self.push_steps == 0)
+        if len(ids):
+            dv = self.rng.uniform(-self.push_max_vel, self.push_max_vel, (len(ids), 2))
+            self.backend.qvel[ids, 0:2] += dv  # world-frame trunk velocity
+            self.last_push[ids] = dv
+            self.backend.forward(ids)
+
+    # ---- features (the key contract) ------------------------------------------
+    def _compute_features(self, first_ids: np.ndarray | None = None) -> None:
+        """Write every reward input (:mod:`synloco.keys`); at a reset only rows ``first_ids``."""
+        b = self.backend
+        qpos, qvel = b.qpos, b.qvel
+        rot_t = quat_to_mat(qpos[:, 3:7]).transpose(0, 2, 1)
+        joint_vel = qvel[:, 6:18].copy()
+        contact = b.sensordata[:, self.layout["foot_ground"]] > 0
+        if first_ids is None:
+            self.joint_acc[:] = (joint_vel - self.last_joint_vel) / self.dt
+            self.last_joint_vel[:] = joint_vel
+            first = contact & ~self.last_contact
+            air = np.where(contact, np.where(first, self.air_time, 0.0), self.air_time + self.dt)
+            self.air_time[:] = np.where(contact, 0.0, self.air_time + self.dt)
+        else:  # episode start: no touchdown and no air time yet
+            first, air = np.zeros_like(contact), np.zeros((self.n, 4))
+        self.last_contact[first_ids if first_ids is not None else slice(None)] = \
+            contact[first_ids if first_ids is not None else slice(None)]
+        feet = b.site_xpos[:, self.foot_sites] - qpos[:, None, 0:3]
+        new = {
+            K.COMMANDS: self.commands.copy(),
+            K.BASE_LIN_VEL: np.einsum("nij,nj->ni", rot_t, qvel[:, 0:3]),
+            K.BASE_ANG_VEL: qvel[:, 3:6].copy(),  # free joint: already in the body frame
+            K.PROJECTED_GRAVITY: -rot_t[:, :, 2],
+            K.BASE_HEIGHT: (qpos[:, 2] - terrain_height(self.model_cfg, qpos[:, 0:2]))[:, None],
+            K.JOINT_POS: qpos[:, 7:19].copy(),
+            K.JOINT_VEL: joint_vel,
+            K.JOINT_ACC: self.joint_acc.copy(),
+            K.LAST_ACTION: self.last_action.copy(),
+            K.PREV_ACTION: self.prev_action.copy(),
+            K.JOINT_BASE: self.q_base.copy(),
+            K.JOINT_TARGET: self.q_target.copy(),
+            K.FOOT_CONTACT: contact,
+            K.FOOT_FIRST_CONTACT: first,
+            K.FOOT_AIR_TIME: air,
+            K.FOOT_POS_B: np.einsum("nij,nfj->nfi", rot_t, feet),
+            K.FOOT_COLLISIONS: b.sensordata[:, self.layout["foot_foot"]].sum(1, keepdims=True),
+            K.PHYSICS_UNSTABLE: self.unstable[:, None].copy(),
+        }
+        if first_ids is None or not self.features:
+            self.features = new
+        else:
+            for key, value in new.items():
+                self.features[key][first_ids] = value[first_ids]
+
+    def observation(self, ids: np.ndarray | None = None) -> np.ndarray:
+        """(N, 49) policy input (rows ``ids`` only if given): SPEC Sec. 4 order, scales, noise."""
+        c = self.cfg
+        rows = slice(None) if ids is None else np.asarray(ids)
+        f = {k: v[rows] for k, v in self.features.items()}
+        n = len(f[K.COMMANDS])
+
+        def noise(bound, dim):
+            return self.rng.uniform(-bound, bound, (n, dim)) if c.noise else 0.0
+
+        cmd = f[K.COMMANDS] * np.array([c.scale_lin_cmd, c.scale_lin_cmd, c.scale_ang])
+        ang = (f[K.BASE_ANG_VEL] + noise(c.noise_ang_vel, 3)) * c.scale_ang
+        grav = f[K.PROJECTED_GRAVITY] + noise(c.noise_gravity, 3)
+        qpos = f[K.JOINT_POS] - self.default_q + noise(c.noise_joint_pos, 12)
+        qvel = (f[K.JOINT_VEL] + noise(c.noise_joint_vel, 12)) * c.scale_joint_vel
+        return np.concatenate([cmd, ang, grav, qpos, qvel, f[K.FOOT_CONTACT], f[K.LAST_ACTION]], 1)

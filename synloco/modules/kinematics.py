@@ -1,0 +1,88 @@
+"""Unitree Go1 leg kinematics in torch, batched and differentiable (SYNLOCO Sec. III-B).
+
+Behaviour cloning compares forward kinematics of the planner's joints with
+the demonstration's foot trajectories; the foot-end reward compares FK of
+``q_cpg`` with the actual feet (SPEC Sec. 5). Geometry of MuJoCo Menagerie's
+``go1.xml``: trunk -> hip joint at (+-0.1881, +-0.04675, 0), hip axis x;
+hip -> thigh joint at (0, +-0.08, 0) (left +), thigh axis y; thigh -> calf
+joint at (0, 0, -0.213), calf axis y; foot centre at (0, 0, -0.213) in the calf
+frame. Positions are of the foot-sphere centre relative to the trunk frame
+origin, in the trunk frame (x forward, y left, z up) [m]. Joints are ordered
+FR, FL, RR, RL x (hip, thigh, calf) [rad].
+"""
+
+from __future__ import annotations
+
+import torch
+
+LEGS = ("FR", "FL", "RR", "RL")
+HIP_X = 0.1881  # trunk -> hip joint, forward [m]
+HIP_Y = 0.04675  # trunk -> hip joint, lateral [m]
+THIGH_Y = 0.08  # hip -> thigh joint, lateral [m]
+THIGH_LENGTH = 0.213  # thigh joint -> calf joint [m]
+CALF_LENGTH = 0.213  # calf joint -> foot centre [m]
+LEG_SIGN_X = (1.0, 1.0, -1.0, -1.0)  # front +, rear -
+LEG_SIGN_Y = (-1.0, 1.0, -1.0, 1.0)  # right -, left +
+
+JOINT_LOWER = (-0.863, -0.686, -2.818) * 4  # Menagerie ranges, (hip, thigh, calf) per leg [rad]
+JOINT_UPPER = (0.863, 4.501, -0.888) * 4  # [rad]
+HOME_POSE = (0.0, 0.9, -1.8) * 4  # Menagerie keyframe "home" [rad]
+
+
+def hip_positions(dtype=torch.float32, device=None) -> torch.Tensor:
+    """Hip (abduction) joint positions in the trunk frame, (4, 3) [m]."""
+    return torch.tensor(
+        [[sx * HIP_X, sy * HIP_Y, 0.0] for sx, sy in zip(LEG_SIGN_X, LEG_SIGN_Y)], dtype=dtype, device=device
+    )
+
+
+def _lateral(like: torch.Tensor) -> torch.Tensor:
+    """Hip -> thigh lateral offset per leg, shape (4,) [m]."""
+    return torch.tensor([sy * THIGH_Y for sy in LEG_SIGN_Y], dtype=like.dtype, device=like.device)
+
+
+def foot_positions(q: torch.Tensor) -> torch.Tensor:
+    """Forward kinematics: joints (..., 12) -> foot centres (..., 4, 3) in the trunk frame [m]."""
+    if q.shape[-1] != 12:
+        raise ValueError(f"expected 12 joint angles in the last dim, got shape {tuple(q.shape)}")
+    q = q.reshape(*q.shape[:-1], 4, 3)
+    hip, thigh, calf = q.unbind(-1)
+    # sagittal plane of the leg (thigh frame): Ry(thigh) [(0,0,-l1) + Ry(calf) (0,0,-l2)]
+    x = -THIGH_LENGTH * torch.sin(thigh) - CALF_LENGTH * torch.sin(thigh + calf)
+    z = -THIGH_LENGTH * torch.cos(thigh) - CALF_LENGTH * torch.cos(thigh + calf)
+    d = _lateral(q)
+    c, s = torch.cos(hip), torch.sin(hip)
+    foot = torch.stack((x, c * d - s * z, s * d + c * z), dim=-1)  # Rx(hip) (x, d, z)
+    return foot + hip_positions(q.dtype, q.device)
+
+
+def inverse_kinematics(feet: torch.Tensor) -> torch.Tensor:
+    """Analytic inverse of ``foot_positions``: feet (..., 4, 3) -> joints (..., 12) [rad].
+
+    Picks the branch with the foot below the thigh joint in the abducted leg
+    plane and the knee bent backwards (calf < 0), as the Go1 stands. Raises ``ValueError`` for
+    unreachable positions.
+    """
+    if feet.shape[-2:] != (4, 3):
+        raise ValueError(f"expected feet of shape (..., 4, 3), got {tuple(feet.shape)}")
+    v = feet - hip_positions(feet.dtype, feet.device)
+    d = _lateral(feet)
+    plane_sq = v[..., 1] ** 2 + v[..., 2] ** 2 - d**2
+    if (plane_sq <= 0).any():
+        raise ValueError("foot inside the hip's lateral offset cylinder: unreachable")
+    z = -torch.sqrt(plane_sq)  # foot height in the abducted leg plane
+    hip = torch.atan2(v[..., 2], v[..., 1]) - torch.atan2(z, d)
+    hip = torch.remainder(hip + torch.pi, 2 * torch.pi) - torch.pi
+    x = v[..., 0]
+    cos_calf = (x**2 + z**2 - THIGH_LENGTH**2 - CALF_LENGTH**2) / (2 * THIGH_LENGTH * CALF_LENGTH)
+    if (cos_calf.abs() > 1).any():
+        worst = float(cos_calf.abs().max())
+        raise ValueError(f"foot out of the leg's reach (|cos(calf)| up to {worst:.4f} > 1)")
+    calf = -torch.acos(cos_calf)
+    thigh = torch.atan2(-x, -z) - torch.atan2(CALF_LENGTH * torch.sin(calf), THIGH_LENGTH + CALF_LENGTH * torch.cos(calf))
+    return torch.stack((hip, thigh, calf), dim=-1).flatten(-2)
+
+
+def joint_limits(dtype=torch.float32, device=None) -> tuple[torch.Tensor, torch.Tensor]:
+    """Go1 joint ranges (lower, upper), each (12,) [rad]."""
+    return (torch.tensor(JOINT_LOWER, dtype=dtype, device=device), torch.tensor(JOINT_UPPER, dtype=dtype, device=device))

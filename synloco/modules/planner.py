@@ -1,0 +1,81 @@
+"""The gait planner as a TensorDictModule: a thin, key-aware shell (SYNLOCO Sec. III-A, Fig. 2).
+
+Keys (``synloco.keys``): reads ``cpg_state`` (N, 2) and ``is_init`` (N, 1)
+bool; writes ``cpg_signal`` (N, 2), the state used at this step, ``q_cpg``
+(N, 12) baseline joints [rad], and ``("next", "cpg_state")``, the state after
+one update. Where ``is_init`` is True the oscillator restarts at its phase-0
+state, so each robot's planner restarts at its own episode start, also under
+partial resets inside a torchrl ``Collector`` (SPEC Sec. 2 and 4).
+
+The env needs two transforms, like torchrl's ``LSTMModule``:
+``InitTracker()`` (writes ``is_init``) and ``planner.make_tensordict_primer()``
+(declares ``cpg_state`` so it exists, as zeros, at reset; ``env.step`` keeps the
+``("next", "cpg_state")`` the planner wrote and ``step_mdp`` carries it over).
+Called on a tensordict without a ``"next"`` entry, e.g. by a critic on a
+batch of observations, the module creates ``"next"`` and writes the next state
+there; on collected data it rewrites the same value the collector stored.
+Any leading batch shape works.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+from torchrl.data import Unbounded
+from torchrl.envs.transforms import TensorDictPrimer
+
+from synloco.keys import CPG_SIGNAL, CPG_STATE, IS_INIT, Q_CPG
+from synloco.modules.checkpoint import DEFAULT_WEIGHTS, load_network
+from synloco.modules.cpg_config import CPGConfig
+from synloco.modules.cpg_network import CPGNetwork
+
+
+class GaitPlanner(TensorDictModuleBase):
+    """CPG gait planner over TensorDicts; ``network`` is the plain ``CPGNetwork``."""
+
+    def __init__(self, network: CPGNetwork):
+        super().__init__()
+        self.network = network
+        self.in_keys = [CPG_STATE, IS_INIT]
+        self.out_keys = [CPG_SIGNAL, Q_CPG, ("next", CPG_STATE)]
+
+    @classmethod
+    def from_config(cls, cfg: CPGConfig) -> GaitPlanner:
+        """An untrained planner (motor weights zero); use ``load_planner`` for cloned weights."""
+        return cls(CPGNetwork(cfg))
+
+    @property
+    def init_state(self) -> torch.Tensor:
+        """The phase-0 state, (2,)."""
+        return self.network.init_state
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        for key, hint in ((CPG_STATE, "planner.make_tensordict_primer()"), (IS_INIT, "torchrl.envs.InitTracker()")):
+            if key not in tensordict.keys():
+                raise KeyError(f"GaitPlanner needs the key {key!r}; add {hint} to the env's transforms")
+        state = tensordict.get(CPG_STATE)
+        is_init = tensordict.get(IS_INIT)
+        o = torch.where(is_init, self.network.init_state.to(state.dtype), state)
+        tensordict.set(CPG_SIGNAL, o)
+        tensordict.set(Q_CPG, self.network(o))
+        tensordict.set(("next", CPG_STATE), self.network.step(o))
+        return tensordict
+
+    def make_tensordict_primer(self) -> TensorDictPrimer:
+        """Declares ``cpg_state`` (2,) in the env's specs so it exists (zeros) at reset."""
+        return TensorDictPrimer({CPG_STATE: Unbounded(shape=(2,), dtype=torch.float32)}, expand_specs=True)
+
+
+def load_planner(path: str | Path | None = None, cpg: CPGConfig | None = None, trainable: bool = False) -> GaitPlanner:
+    """The ``GaitPlanner`` with cloned weights; frozen unless ``trainable`` (RL only learns the residual)."""
+    network = load_network(path, cpg)
+    network.requires_grad_(trainable)
+    return GaitPlanner(network)
+
+
+def load_default_planner(cpg: CPGConfig | None = None) -> GaitPlanner:
+    """The planner with the shipped trot weights (``synloco/assets/planner_trot.pt``)."""
+    return load_planner(DEFAULT_WEIGHTS, cpg)

@@ -1,0 +1,111 @@
+"""The SYNLOCO reward terms as plain tensor functions.
+
+SYNLOCO Table I (reward functions). Each function takes the tensors the env
+writes (see :mod:`synloco.keys`) with any leading batch shape ``*B`` and
+returns the *unweighted* term with shape ``(*B, 1)``. No TensorDict, no state:
+the transforms in :mod:`synloco.rewards.terms` only read keys and call these.
+
+The ``sigma`` arguments are the denominators of the exponentials as written
+in the paper (``exp(-err^2 / sigma)``), in the squared unit of the error.
+
+Examples:
+    >>> import torch
+    >>> from synloco.rewards import functional as F
+    >>> commands = torch.tensor([[1.0, 0.0, 0.0]])  # v*_x [m/s], v*_y [m/s], w*_z [rad/s]
+    >>> base_lin_vel = torch.tensor([[0.5, 0.0, 0.0]])  # [m/s]
+    >>> F.tracking_lin_vel(commands, base_lin_vel, sigma=0.25)  # exp(-0.25 / 0.25)
+    tensor([[0.3679]])
+"""
+
+from __future__ import annotations
+
+import torch
+from torch import Tensor
+
+
+def _sum_sq(x: Tensor) -> Tensor:
+    """Sum of squares over the last dimension, kept as a trailing singleton."""
+    return torch.sum(torch.square(x), dim=-1, keepdim=True)
+
+
+def tracking_lin_vel(commands: Tensor, base_lin_vel: Tensor, sigma: float = 0.25) -> Tensor:
+    """exp(-||v*_xy - v_xy||^2 / sigma); velocities in the body frame [m/s], sigma [m^2/s^2]."""
+    return torch.exp(-_sum_sq(commands[..., :2] - base_lin_vel[..., :2]) / sigma)
+
+
+def tracking_ang_vel(commands: Tensor, base_ang_vel: Tensor, sigma: float = 0.25) -> Tensor:
+    """exp(-(w*_z - w_z)^2 / sigma); yaw rates [rad/s], sigma [rad^2/s^2]."""
+    return torch.exp(-torch.square(commands[..., 2:3] - base_ang_vel[..., 2:3]) / sigma)
+
+
+def lin_vel_z(base_lin_vel: Tensor) -> Tensor:
+    """v_z^2 [m^2/s^2], vertical trunk velocity in the body frame."""
+    return torch.square(base_lin_vel[..., 2:3])
+
+
+def ang_vel_xy(base_ang_vel: Tensor) -> Tensor:
+    """||w_xy||^2 [rad^2/s^2], roll and pitch rates of the trunk."""
+    return _sum_sq(base_ang_vel[..., :2])
+
+
+def orientation(projected_gravity: Tensor) -> Tensor:
+    """g_x^2 + g_y^2 of the unit gravity vector in the body frame (0 when level)."""
+    return _sum_sq(projected_gravity[..., :2])
+
+
+def base_height(height: Tensor, target: float, sigma: float = 8.1e-4) -> Tensor:
+    """1 - exp(-(h - h*)^2 / sigma); h, h* [m], sigma [m^2]. 0 at the target height."""
+    return 1.0 - torch.exp(-torch.square(height - target) / sigma)
+
+
+def joint_acc(joint_acc: Tensor) -> Tensor:
+    """||qddot||^2 [rad^2/s^4], with qddot the finite difference the env writes."""
+    return _sum_sq(joint_acc)
+
+
+def action_rate(last_action: Tensor, prev_action: Tensor) -> Tensor:
+    """||a_{t-1} - a_t||^2 of the policy actions (dimensionless policy outputs)."""
+    return _sum_sq(prev_action - last_action)
+
+
+def self_collision(foot_collisions: Tensor) -> Tensor:
+    """Number of foot-foot contacts, as float32 (the env writes shape (*B, 1))."""
+    return foot_collisions.to(torch.float32)
+
+
+def feet_air_time(
+    air_time: Tensor,
+    first_contact: Tensor,
+    commands: Tensor | None = None,
+    target: float = 0.5,
+    min_command: float | None = 0.1,
+) -> Tensor:
+    """Sum over feet of (t_air - target) at touchdown, optionally gated on the command.
+
+    Args:
+        air_time: (*B, F) [s] per foot; at a touchdown step, the duration of
+            the swing that just ended.
+        first_contact: (*B, F) bool, the foot touches down at this step. Feet
+            that do not touch down contribute 0.
+        commands: (*B, 3) v*_x, v*_y [m/s], w*_z [rad/s]; needed only when
+            ``min_command`` is not None.
+        target: air time [s] above which a swing is rewarded, below which it
+            is penalised.
+        min_command: gate [m/s]: the term is 0 where ||v*_xy|| <= min_command
+            (legged_gym's rule, which uses 0.1). None disables the gate (the
+            paper's formula taken literally).
+    """
+    swing = (air_time - target) * first_contact.to(air_time.dtype)
+    total = torch.sum(swing, dim=-1, keepdim=True)
+    if min_command is None:
+        return total
+    if commands is None:
+        raise ValueError("feet_air_time: commands are required when min_command is not None")
+    moving = torch.linalg.vector_norm(commands[..., :2], dim=-1, keepdim=True) > min_command
+    return total * moving.to(total.dtype)
+
+
+def foot_position(foot_pos: Tensor, foot_pos_des: Tensor, sigma: float = 0.02) -> Tensor:
+    """Sum over feet of exp(-||p_f - p_d||^2 / sigma); positions (*B, F, 3) [m], sigma [m^2]."""
+    sq_dist = torch.sum(torch.square(foot_pos - foot_pos_des), dim=-1)
+    return torch.sum(torch.exp(-sq_dist / sigma), dim=-1, keepdim=True)

@@ -1,0 +1,260 @@
+"""The eleven SYNLOCO reward terms, one TorchRL transform each.
+
+SYNLOCO Table I (reward functions). Each class names the keys it reads (its
+``in_keys``, from :mod:`synloco.keys`), writes its unweighted value under
+``("reward_terms", name)`` and calls the math in
+:mod:`synloco.rewards.functional`. The paper's weights live in
+``conf/reward/synloco.yaml`` and :data:`synloco.rewards.PAPER_WEIGHTS`.
+
+Examples:
+    >>> import torch
+    >>> from tensordict import TensorDict
+    >>> from synloco.rewards import TrackingLinVel
+    >>> td = TensorDict(
+    ...     {"commands": torch.tensor([[1.0, 0.0, 0.0]]), "base_lin_vel": torch.tensor([[0.5, 0.0, 0.0]])},
+    ...     batch_size=[1],
+    ... )
+    >>> TrackingLinVel()(td)["reward_terms", "tracking_lin_vel"]
+    tensor([[0.3679]])
+
+    On an env (here the small one of :mod:`synloco.rewards.testing`, which
+    writes every key of the contract):
+
+    >>> from torchrl.envs import TransformedEnv
+    >>> from synloco.rewards.testing import KeyContractEnv
+    >>> env = TransformedEnv(KeyContractEnv(batch_size=[2]), TrackingLinVel())
+    >>> env.rollout(3)["next", "reward_terms", "tracking_lin_vel"].shape
+    torch.Size([2, 3, 1])
+"""
+
+from __future__ import annotations
+
+from torch import Tensor
+
+from synloco import keys
+from synloco.rewards import functional as F
+from synloco.rewards.base import RewardTerm, check_number
+from synloco.rewards.registry import register_term
+
+
+@register_term
+class TrackingLinVel(RewardTerm):
+    """exp(-||v*_xy - v_xy||^2 / sigma), paper weight 1.
+
+    Args:
+        tracking_sigma: denominator [m^2/s^2], 0.25 in the paper.
+    """
+
+    name = "tracking_lin_vel"
+
+    def __init__(self, *, tracking_sigma: float = 0.25):
+        super().__init__(reads=[keys.COMMANDS, keys.BASE_LIN_VEL])
+        self.sigma = check_number(self._owner(), "tracking_sigma", tracking_sigma, positive=True)
+
+    def compute(self, commands: Tensor, base_lin_vel: Tensor) -> Tensor:
+        return F.tracking_lin_vel(commands, base_lin_vel, self.sigma)
+
+
+@register_term
+class TrackingAngVel(RewardTerm):
+    """exp(-(w*_z - w_z)^2 / sigma), paper weight 0.5.
+
+    Args:
+        tracking_sigma: denominator [rad^2/s^2], 0.25 in the paper (shared
+            with :class:`TrackingLinVel` in the flat reward config).
+    """
+
+    name = "tracking_ang_vel"
+
+    def __init__(self, *, tracking_sigma: float = 0.25):
+        super().__init__(reads=[keys.COMMANDS, keys.BASE_ANG_VEL])
+        self.sigma = check_number(self._owner(), "tracking_sigma", tracking_sigma, positive=True)
+
+    def compute(self, commands: Tensor, base_ang_vel: Tensor) -> Tensor:
+        return F.tracking_ang_vel(commands, base_ang_vel, self.sigma)
+
+
+@register_term
+class LinVelZ(RewardTerm):
+    """v_z^2 [m^2/s^2], vertical trunk velocity penalty, paper weight -2."""
+
+    name = "lin_vel_z"
+
+    def __init__(self):
+        super().__init__(reads=[keys.BASE_LIN_VEL])
+
+    def compute(self, base_lin_vel: Tensor) -> Tensor:
+        return F.lin_vel_z(base_lin_vel)
+
+
+@register_term
+class AngVelXY(RewardTerm):
+    """||w_xy||^2 [rad^2/s^2], roll/pitch rate penalty, paper weight -0.05."""
+
+    name = "ang_vel_xy"
+
+    def __init__(self):
+        super().__init__(reads=[keys.BASE_ANG_VEL])
+
+    def compute(self, base_ang_vel: Tensor) -> Tensor:
+        return F.ang_vel_xy(base_ang_vel)
+
+
+@register_term
+class Orientation(RewardTerm):
+    """g_x^2 + g_y^2 of the projected gravity, trunk orientation penalty, paper weight -5."""
+
+    name = "orientation"
+
+    def __init__(self):
+        super().__init__(reads=[keys.PROJECTED_GRAVITY])
+
+    def compute(self, projected_gravity: Tensor) -> Tensor:
+        return F.orientation(projected_gravity)
+
+
+@register_term
+class BaseHeight(RewardTerm):
+    """1 - exp(-(h - h*)^2 / sigma), trunk height penalty, paper weight -1.
+
+    SPEC Sec. 5 [resolved]: h* is the Go1's nominal trunk height *in the
+    simulator*. The paper's 0.317 m was measured on the real robot; the MuJoCo
+    Go1 stands at about 0.26-0.27 m in its home pose, hence the 0.27 m default.
+
+    Args:
+        base_height_target: h* [m].
+        base_height_sigma: denominator [m^2], 8.1e-4 in the paper (a width of
+            about 2.8 cm).
+    """
+
+    name = "base_height"
+
+    def __init__(self, *, base_height_target: float = 0.27, base_height_sigma: float = 8.1e-4):
+        super().__init__(reads=[keys.BASE_HEIGHT])
+        self.target = check_number(self._owner(), "base_height_target", base_height_target)
+        self.sigma = check_number(
+            self._owner(), "base_height_sigma", base_height_sigma, positive=True
+        )
+
+    def compute(self, base_height: Tensor) -> Tensor:
+        return F.base_height(base_height, self.target, self.sigma)
+
+
+@register_term
+class JointAcc(RewardTerm):
+    """||qddot||^2 [rad^2/s^4] of the env's finite-difference joint acceleration, paper weight -1e-7."""
+
+    name = "joint_acc"
+
+    def __init__(self):
+        super().__init__(reads=[keys.JOINT_ACC])
+
+    def compute(self, joint_acc: Tensor) -> Tensor:
+        return F.joint_acc(joint_acc)
+
+
+@register_term
+class ActionRate(RewardTerm):
+    """||a_{t-1} - a_t||^2 of the policy actions, paper weight -0.005.
+
+    The paper writes ||q*_{t-1} - q*_t||^2 without defining q*. Read here as
+    the policy action, as legged_gym's ``_reward_action_rate`` does: the
+    residual joint command is ``action_scale * a`` (SPEC Sec. 1), so this is
+    that residual's rate divided by action_scale^2 [rad^2]. The planner's own
+    motion (q_CPG) is not penalised.
+    """
+
+    name = "action_rate"
+
+    def __init__(self):
+        super().__init__(reads=[keys.LAST_ACTION, keys.PREV_ACTION])
+
+    def compute(self, last_action: Tensor, prev_action: Tensor) -> Tensor:
+        return F.action_rate(last_action, prev_action)
+
+
+@register_term
+class SelfCollision(RewardTerm):
+    """Number of foot-foot collisions at this step, paper weight -0.001."""
+
+    name = "self_collision"
+
+    def __init__(self):
+        super().__init__(reads=[keys.FOOT_COLLISIONS])
+
+    def compute(self, foot_collisions: Tensor) -> Tensor:
+        return F.self_collision(foot_collisions)
+
+
+@register_term
+class FeetAirTime(RewardTerm):
+    """Sum over feet of (t_air - 0.5 s), counted at touchdown, paper weight 1.5.
+
+    Edge cases:
+
+    - no touchdown at this step: 0 (the term is non-zero only at touchdowns);
+    - first touchdown of an episode: whatever ``foot_air_time`` holds, i.e.
+      the time since the reset when the env starts the counter at 0 and the
+      robot spawns in the air; a landing quicker than the target is penalised,
+      as in legged_gym;
+    - zero (small) command: 0 with the default gate, so the robot is not paid
+      for stepping in place; ``air_time_min_command=None`` removes the gate.
+
+    The gate is not in the paper's table; it is legged_gym's
+    (``_reward_feet_air_time``), whose PPO settings the paper reproduces, and
+    it is the default here. Set ``air_time_min_command: null`` for the paper's
+    formula taken literally. Without the gate the term does not read
+    ``commands``.
+
+    Args:
+        air_time_target: air time [s] that breaks even, 0.5 in the paper.
+        air_time_min_command: gate on ||v*_xy|| [m/s], or None for no gate.
+    """
+
+    name = "feet_air_time"
+
+    def __init__(
+        self, *, air_time_target: float = 0.5, air_time_min_command: float | None = 0.1
+    ):
+        reads = [keys.FOOT_AIR_TIME, keys.FOOT_FIRST_CONTACT]
+        if air_time_min_command is not None:
+            reads.append(keys.COMMANDS)
+        super().__init__(reads=reads)
+        self.target = check_number(self._owner(), "air_time_target", air_time_target)
+        self.min_command = (
+            None
+            if air_time_min_command is None
+            else check_number(self._owner(), "air_time_min_command", air_time_min_command)
+        )
+
+    def compute(
+        self, foot_air_time: Tensor, foot_first_contact: Tensor, commands: Tensor | None = None
+    ) -> Tensor:
+        return F.feet_air_time(
+            foot_air_time, foot_first_contact, commands, self.target, self.min_command
+        )
+
+
+@register_term
+class FootPosition(RewardTerm):
+    """Sum over feet of exp(-||p_f - p_d||^2 / sigma), paper weight 0.3.
+
+    SPEC Sec. 5 [resolved]: p_d is the planner's desired foot position (forward
+    kinematics of q_CPG, ``foot_pos_des_b``) and p_f the actual one
+    (``foot_pos_b``), both in the body frame [m]. Its maximum is the number of
+    feet (4).
+
+    Args:
+        foot_position_sigma: denominator [m^2], 0.02 in the paper.
+    """
+
+    name = "foot_position"
+
+    def __init__(self, *, foot_position_sigma: float = 0.02):
+        super().__init__(reads=[keys.FOOT_POS_B, keys.FOOT_POS_DES_B])
+        self.sigma = check_number(
+            self._owner(), "foot_position_sigma", foot_position_sigma, positive=True
+        )
+
+    def compute(self, foot_pos_b: Tensor, foot_pos_des_b: Tensor) -> Tensor:
+        return F.foot_position(foot_pos_b, foot_pos_des_b, self.sigma)

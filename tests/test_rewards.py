@@ -1,0 +1,378 @@
+"""Reward terms (SYNLOCO Table I): hand-computed values, composition, registry, specs, configs."""
+
+import doctest
+import importlib
+import math
+import re
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from hydra.utils import instantiate
+from tensordict import TensorDict
+from torchrl.collectors import Collector
+from torchrl.envs import Compose, ExcludeTransform, StepCounter, TransformedEnv
+from torchrl.envs.utils import check_env_specs
+
+import synloco.rewards as R
+from synloco import keys
+from synloco.rewards import functional as F
+from synloco.rewards.testing import KeyContractEnv
+
+REPO = Path(__file__).resolve().parents[1]
+REWARD_CONFIGS = sorted(p.stem for p in (REPO / "conf" / "reward").glob("*.yaml"))
+
+
+def data(**values) -> TensorDict:
+    """A one-robot TensorDict of the given keys (each value a list for a batch of 1)."""
+    return TensorDict({k: torch.as_tensor([v]) for k, v in values.items()}, batch_size=[1])
+
+
+def term_value(term: R.RewardTerm, td: TensorDict) -> float:
+    out = term(td)[keys.REWARD_TERMS, term.name]
+    assert out.shape == (1, 1) and out.dtype == torch.float32
+    return out.item()
+
+
+@pytest.fixture
+def restore_registry():
+    saved = dict(R.TERM_REGISTRY)
+    yield
+    R.TERM_REGISTRY.clear()
+    R.TERM_REGISTRY.update(saved)
+
+
+# ---- each term, by hand ----------------------------------------------------
+
+
+def test_tracking_lin_vel():
+    term = R.TrackingLinVel()
+    # error (0.5, 0.0), v_z ignored: exp(-0.25 / 0.25)
+    td = data(commands=[1.0, 0.0, 0.7], base_lin_vel=[0.5, 0.0, 0.3])
+    assert term_value(term, td) == pytest.approx(math.exp(-1.0))
+    # zero command, standing still: perfect tracking
+    assert term_value(term, data(commands=[0.0] * 3, base_lin_vel=[0.0] * 3)) == pytest.approx(1.0)
+    # error (0.3, 0.4), sigma 0.5: exp(-0.25 / 0.5)
+    td = data(commands=[0.3, 0.4, 0.0], base_lin_vel=[0.0, 0.0, 0.0])
+    assert term_value(R.TrackingLinVel(tracking_sigma=0.5), td) == pytest.approx(math.exp(-0.5))
+
+
+def test_tracking_ang_vel():
+    td = data(commands=[1.0, 1.0, 0.5], base_ang_vel=[3.0, -2.0, 0.0])  # roll/pitch ignored
+    assert term_value(R.TrackingAngVel(), td) == pytest.approx(math.exp(-1.0))
+
+
+def test_lin_vel_z_and_ang_vel_xy():
+    assert term_value(R.LinVelZ(), data(base_lin_vel=[1.0, 2.0, 3.0])) == pytest.approx(9.0)
+    assert term_value(R.AngVelXY(), data(base_ang_vel=[1.0, 2.0, 3.0])) == pytest.approx(5.0)
+
+
+def test_orientation():
+    assert term_value(R.Orientation(), data(projected_gravity=[0.0, 0.0, -1.0])) == 0.0
+    assert term_value(R.Orientation(), data(projected_gravity=[0.6, 0.0, -0.8])) == pytest.approx(0.36)
+
+
+def test_base_height():
+    term = R.BaseHeight(base_height_target=0.27)
+    assert term_value(term, data(base_height=[0.27])) == pytest.approx(0.0, abs=1e-7)
+    # 3 cm too high: 1 - exp(-9e-4 / 8.1e-4)
+    expected = 1.0 - math.exp(-9e-4 / 8.1e-4)
+    assert term_value(term, data(base_height=[0.30])) == pytest.approx(expected, rel=1e-5)
+    assert term_value(term, data(base_height=[0.24])) == pytest.approx(expected, rel=1e-5)
+
+
+def test_joint_acc_and_action_rate():
+    assert term_value(R.JointAcc(), data(joint_acc=[10.0] * 12)) == pytest.approx(1200.0)
+    td = data(last_action=[1.0] * 12, prev_action=[0.0] * 12)
+    assert term_value(R.ActionRate(), td) == pytest.approx(12.0)
+    td = data(last_action=[0.3] * 12, prev_action=[0.3] * 12)
+    assert term_value(R.ActionRate(), td) == 0.0
+
+
+def test_self_collision_counts():
+    td = TensorDict({keys.FOOT_COLLISIONS: torch.tensor([[0], [1], [3]])}, batch_size=[3])
+    out = R.SelfCollision()(td)[keys.REWARD_TERMS, "self_collision"]
+    assert out.dtype == torch.float32
+    assert out.squeeze(-1).tolist() == [0.0, 1.0, 3.0]
+
+
+def air(air_time, first_contact, commands=(1.0, 0.0, 0.0)):
+    return data(foot_air_time=air_time, foot_first_contact=first_contact, commands=list(commands))
+
+
+def test_feet_air_time_at_touchdown():
+    term = R.FeetAirTime()
+    # first touchdown after a known 0.7 s swing: 0.7 - 0.5
+    assert term_value(term, air([0.7, 0.0, 0.0, 0.0], [True, False, False, False])) == pytest.approx(0.2)
+    # two touchdowns: (0.3 - 0.5) + (0.8 - 0.5); the airborne feet count nothing yet
+    td = air([0.3, 0.8, 0.9, 0.0], [True, True, False, False])
+    assert term_value(term, td) == pytest.approx(0.1)
+
+
+def test_feet_air_time_no_touchdown_is_zero():
+    assert term_value(R.FeetAirTime(), air([0.9] * 4, [False] * 4)) == 0.0
+
+
+def test_feet_air_time_command_gate():
+    touchdown = ([0.7, 0.0, 0.0, 0.0], [True, False, False, False])
+    gated = R.FeetAirTime()  # legged_gym gate: ||v*_xy|| > 0.1 m/s
+    assert term_value(gated, air(*touchdown, commands=(0.0, 0.0, 1.0))) == 0.0  # zero (turn-only) command
+    assert term_value(gated, air(*touchdown, commands=(0.1, 0.0, 0.0))) == 0.0  # boundary: strict >
+    assert term_value(gated, air(*touchdown, commands=(0.08, 0.08, 0.0))) == pytest.approx(0.2)
+    ungated = R.FeetAirTime(air_time_min_command=None)  # the paper's formula literally
+    assert keys.COMMANDS not in ungated.in_keys
+    assert term_value(ungated, air(*touchdown, commands=(0.0, 0.0, 0.0))) == pytest.approx(0.2)
+
+
+def test_foot_position():
+    feet = [[0.2, -0.1, -0.3], [0.2, 0.1, -0.3], [-0.2, -0.1, -0.3], [-0.2, 0.1, -0.3]]
+    assert term_value(R.FootPosition(), data(foot_pos_b=feet, foot_pos_des_b=feet)) == pytest.approx(4.0)
+    desired = [list(p) for p in feet]
+    desired[0][0] += math.sqrt(0.02)  # one foot off by sqrt(sigma) [m]
+    td = data(foot_pos_b=feet, foot_pos_des_b=desired)
+    assert term_value(R.FootPosition(), td) == pytest.approx(3.0 + math.exp(-1.0))
+
+
+def test_terms_keep_leading_batch_dims():
+    td = KeyContractEnv(batch_size=[6]).reset().reshape(2, 3)
+    for name, cls in R.TERM_REGISTRY.items():
+        assert cls()(td)[keys.REWARD_TERMS, name].shape == (2, 3, 1), name
+
+
+def test_wrong_input_shape_is_an_error_naming_the_term():
+    td = TensorDict({keys.BASE_HEIGHT: torch.full((5,), 0.27)}, batch_size=[5])  # (N,) not (N, 1)
+    with pytest.raises(ValueError, match="base_height.*expected \\(5, 1\\)"):
+        R.BaseHeight()(td)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: R.TrackingLinVel(tracking_sigma=0.0),
+        lambda: R.BaseHeight(base_height_target="0.27"),
+        lambda: R.FootPosition(foot_position_sigma=None),
+    ],
+)
+def test_bad_term_parameters(make):
+    with pytest.raises((TypeError, ValueError), match="reward term"):
+        make()
+
+
+# ---- on a TorchRL env ------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", sorted(R.TERM_REGISTRY))
+def test_each_term_alone_passes_check_env_specs(name):
+    env = TransformedEnv(KeyContractEnv(batch_size=[3]), R.get_term_class(name)())
+    check_env_specs(env)
+    td = env.rollout(2)
+    for value in (td[keys.REWARD_TERMS, name], td["next", keys.REWARD_TERMS, name]):
+        assert value.shape == (3, 2, 1) and value.dtype == torch.float32
+
+
+def test_full_stack_passes_check_env_specs_and_collector_keeps_terms():
+    env = TransformedEnv(
+        KeyContractEnv(batch_size=[4]), Compose(StepCounter(), R.make_reward_transform(R.PAPER_WEIGHTS))
+    )
+    check_env_specs(env)
+    collector = Collector(env, policy=None, frames_per_batch=8, total_frames=8)
+    try:
+        batch = next(iter(collector))
+    finally:
+        collector.shutdown()
+    assert set(batch["next", keys.REWARD_TERMS].keys()) == set(R.PAPER_WEIGHTS)
+    assert set(R.reward_term_means(batch)) == {f"reward/{n}" for n in R.PAPER_WEIGHTS}
+
+
+def recompute(name: str, next_td: TensorDict, params: dict) -> torch.Tensor:
+    """The term from the plain function and the env's inputs, independently of the transforms."""
+    g = next_td.get
+    sigma = params["tracking_sigma"]
+    return {
+        "tracking_lin_vel": lambda: F.tracking_lin_vel(g("commands"), g("base_lin_vel"), sigma),
+        "tracking_ang_vel": lambda: F.tracking_ang_vel(g("commands"), g("base_ang_vel"), sigma),
+        "lin_vel_z": lambda: F.lin_vel_z(g("base_lin_vel")),
+        "ang_vel_xy": lambda: F.ang_vel_xy(g("base_ang_vel")),
+        "orientation": lambda: F.orientation(g("projected_gravity")),
+        "base_height": lambda: F.base_height(g("base_height"), params["base_height_target"]),
+        "joint_acc": lambda: F.joint_acc(g("joint_acc")),
+        "action_rate": lambda: F.action_rate(g("last_action"), g("prev_action")),
+        "self_collision": lambda: F.self_collision(g("foot_collisions")),
+        "feet_air_time": lambda: F.feet_air_time(
+            g("foot_air_time"), g("foot_first_contact"), g("commands"), params["air_time_target"]
+        ),
+        "foot_position": lambda: F.foot_position(g("foot_pos_b"), g("foot_pos_des_b")),
+    }[name]()
+
+
+def test_composed_reward_is_weighted_sum_times_dt():
+    params = {"tracking_sigma": 0.4, "base_height_target": 0.28, "air_time_target": 0.3}
+    weights = dict(R.PAPER_WEIGHTS, foot_position=0.0)  # weight 0: logged, not added
+    dt = 0.005 * 4
+    env = TransformedEnv(KeyContractEnv(batch_size=[5]), R.make_reward_transform(weights, dt=dt, **params))
+    nxt = env.rollout(4)["next"]
+    logged = nxt[keys.REWARD_TERMS]
+    for name in weights:
+        torch.testing.assert_close(logged[name], recompute(name, nxt, params), msg=name)
+    expected = dt * sum(w * logged[name] for name, w in weights.items() if name != "foot_position")
+    torch.testing.assert_close(nxt["reward"], expected)
+    assert nxt["reward"].shape == (5, 4, 1)
+
+
+def test_a_term_does_not_depend_on_the_others():
+    def rollout(weights):
+        env = TransformedEnv(KeyContractEnv(batch_size=[3], seed=7), R.make_reward_transform(weights))
+        env.set_seed(7)
+        return env.rollout(3, break_when_any_done=False)["next", keys.REWARD_TERMS]
+
+    alone = rollout({"feet_air_time": 1.5})
+    together = rollout(R.PAPER_WEIGHTS)
+    torch.testing.assert_close(alone["feet_air_time"], together["feet_air_time"])
+
+
+def test_composer_clone_attaches_elsewhere():
+    composer = R.make_reward_transform({"orientation": -5.0, "lin_vel_z": -2.0}, dt=0.01)
+    TransformedEnv(KeyContractEnv(batch_size=[2]), composer)
+    twin = composer.clone()
+    assert isinstance(twin, R.RewardComposer) and twin.weights == composer.weights and twin.dt == 0.01
+    check_env_specs(TransformedEnv(KeyContractEnv(batch_size=[2]), twin))
+
+
+# ---- validation --------------------------------------------------------------
+
+
+def test_unknown_term_names_it_and_suggests():
+    with pytest.raises(ValueError) as err:
+        R.make_reward_transform({"tracking_lin_vl": 1.0})
+    message = str(err.value)
+    assert "'tracking_lin_vl'" in message and "Did you mean 'tracking_lin_vel'" in message
+    assert all(name in message for name in R.TERM_REGISTRY)  # the valid choices
+
+
+def test_unknown_parameter_names_it_and_suggests():
+    with pytest.raises(ValueError, match="'base_height_targt'.*Did you mean 'base_height_target'"):
+        R.make_reward_transform({"base_height": -1.0}, base_height_targt=0.27)
+
+
+def test_parameter_of_an_unselected_term_is_ignored():
+    composer = R.make_reward_transform({"orientation": -5.0}, foot_position_sigma=0.05)
+    assert list(composer.terms) == ["orientation"]
+
+
+@pytest.mark.parametrize("weight", ["1.0", None, True, [1.0]])
+def test_non_numeric_weight_names_term_and_value(weight):
+    with pytest.raises(TypeError, match=f"'lin_vel_z'.*weight.*{re.escape(repr(weight))}"):
+        R.make_reward_transform({"tracking_lin_vel": 1.0, "lin_vel_z": weight})
+
+
+@pytest.mark.parametrize(
+    "kwargs, error",
+    [
+        ({"terms": {"orientation": float("nan")}}, ValueError),
+        ({"terms": {}}, ValueError),
+        ({"terms": ["orientation"]}, TypeError),
+        ({"terms": {"orientation": -5.0}, "dt": 0.0}, ValueError),
+        ({"terms": {"orientation": -5.0}, "dt": "0.02"}, TypeError),
+    ],
+)
+def test_other_invalid_compositions(kwargs, error):
+    with pytest.raises(error):
+        R.make_reward_transform(**kwargs)
+
+
+def test_missing_input_key_is_an_error_at_attachment():
+    env = TransformedEnv(KeyContractEnv(batch_size=[2]), ExcludeTransform(keys.FOOT_POS_DES_B))
+    with pytest.raises(R.MissingRewardInputError) as err:
+        env.append_transform(R.make_reward_transform(R.PAPER_WEIGHTS))
+    message = str(err.value)
+    assert "'foot_position'" in message and "'foot_pos_des_b'" in message  # term and key
+    assert "'foot_pos_b'" in message and "'commands'" in message  # what the env provides
+
+
+def test_missing_input_key_when_attached_in_a_compose_or_to_a_transformed_env():
+    base = KeyContractEnv(batch_size=[2])
+    with pytest.raises(R.MissingRewardInputError, match="'base_height'"):
+        TransformedEnv(base, Compose(ExcludeTransform(keys.BASE_HEIGHT), R.BaseHeight()))
+    without_commands = TransformedEnv(base, ExcludeTransform(keys.COMMANDS))
+    with pytest.raises(R.MissingRewardInputError, match="reads 'commands'"):
+        TransformedEnv(without_commands, R.TrackingAngVel(), auto_unwrap=False)
+
+
+def test_missing_input_key_in_data():
+    with pytest.raises(R.MissingRewardInputError, match="'action_rate'.*'prev_action'"):
+        R.ActionRate()(data(last_action=[0.0] * 12))
+
+
+def test_register_term_and_use_it(restore_registry):
+    @R.register_term
+    class JointVelSq(R.RewardTerm):
+        name = "joint_vel_sq"
+
+        def __init__(self, *, joint_vel_scale: float = 1.0):
+            super().__init__(reads=[keys.JOINT_VEL])
+            self.scale = joint_vel_scale
+
+        def compute(self, joint_vel):
+            return self.scale * torch.sum(joint_vel**2, dim=-1, keepdim=True)
+
+    composer = R.make_reward_transform({"joint_vel_sq": -1e-4, "orientation": -5.0}, joint_vel_scale=2.0)
+    assert composer.terms["joint_vel_sq"].scale == 2.0
+    check_env_specs(TransformedEnv(KeyContractEnv(batch_size=[2]), composer))
+
+
+def test_register_term_rejects_bad_classes(restore_registry):
+    class Twin(R.RewardTerm):
+        name = "orientation"
+
+    class Nameless(R.RewardTerm):
+        pass
+
+    with pytest.raises(ValueError, match="already registered"):
+        R.register_term(Twin)
+    with pytest.raises(ValueError, match="name"):
+        R.register_term(Nameless)
+    with pytest.raises(TypeError):
+        R.register_term(dict)
+
+
+# ---- configs -----------------------------------------------------------------
+
+
+def compose_reward(name: str, *overrides: str):
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        return compose(overrides=[f"+reward={name}", *overrides]).reward
+
+
+def test_synloco_config_holds_the_paper_weights():
+    cfg = compose_reward("synloco")
+    assert dict(cfg.terms) == R.PAPER_WEIGHTS
+    assert cfg.dt == R.POLICY_DT
+
+
+@pytest.mark.parametrize("name", REWARD_CONFIGS)
+def test_every_reward_config_instantiates_and_passes_check_env_specs(name):
+    composer = instantiate(compose_reward(name))
+    assert isinstance(composer, R.RewardComposer) and set(composer.terms) == set(R.PAPER_WEIGHTS)
+    check_env_specs(TransformedEnv(KeyContractEnv(batch_size=[2]), composer))
+
+
+def test_variants_turn_one_weight_off():
+    no_foot_position = instantiate(compose_reward("no_foot_position")).weights
+    assert no_foot_position == dict(R.PAPER_WEIGHTS, foot_position=0.0)
+    no_air_time = instantiate(compose_reward("no_air_time")).weights
+    assert no_air_time == dict(R.PAPER_WEIGHTS, feet_air_time=0.0)
+
+
+def test_air_time_gate_off_from_the_command_line():
+    composer = instantiate(compose_reward("synloco", "reward.air_time_min_command=null"))
+    assert keys.COMMANDS not in composer.terms["feet_air_time"].in_keys
+
+
+# ---- docs ----------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("module", ["", ".functional", ".terms", ".compose", ".registry", ".testing"])
+def test_docstring_examples_run(module, restore_registry):
+    result = doctest.testmod(importlib.import_module("synloco.rewards" + module))
+    assert result.attempted > 0 and result.failed == 0

@@ -1,0 +1,131 @@
+"""Behaviour of the shared Go1 task logic, driven through the batched env."""
+
+import numpy as np
+import pytest
+import torch
+from torchrl.envs.utils import check_env_specs
+
+from synloco import keys as K
+from synloco.envs.batched import Go1Env
+from synloco.envs.go1_model import ModelConfig
+from synloco.envs.task import TaskConfig
+
+
+def _run(env, actions):
+    td = env.reset()
+    out = []
+    for a in actions:
+        td["action"] = a
+        td = env.step(td)
+        out.append(td["next"].clone())
+        td = td["next"]
+    return torch.stack(out, 1)
+
+
+@pytest.mark.parametrize("n", [1, 64])
+def test_check_env_specs(n):
+    check_env_specs(Go1Env(num_envs=n, seed=0))
+
+
+def test_same_seed_same_trajectory_different_seed_differs():
+    actions = [torch.randn(4, 12, generator=torch.Generator().manual_seed(i)) * 0.5 for i in range(40)]
+    a = _run(Go1Env(num_envs=4, seed=7), actions)
+    b = _run(Go1Env(num_envs=4, seed=7), actions)
+    c = _run(Go1Env(num_envs=4, seed=8), actions)
+    assert (a == b).all()
+    assert not torch.equal(a["joint_pos"], c["joint_pos"])
+    assert not torch.equal(a["commands"], c["commands"])
+
+
+def test_commands_resample_every_10_s_within_ranges():
+    task = TaskConfig(push_interval_s=0, vx_range=(0.2, 0.4), vy_range=(-0.1, 0.0), wz_range=(0.5, 1.0))
+    env = Go1Env(num_envs=3, task=task, seed=1)
+    td = _run(env, [torch.zeros(3, 12)] * 501)
+    cmd = td["commands"]
+    assert not td["done"].any()
+    assert (cmd[:, :499] == cmd[:, :1]).all()  # steps 1..499 keep the reset's command
+    assert (cmd[:, 499] != cmd[:, 498]).all()  # resampled at step 500 = 10 s
+    for i, (lo, hi) in enumerate([(0.2, 0.4), (-0.1, 0.0), (0.5, 1.0)]):
+        assert (cmd[..., i] >= lo).all() and (cmd[..., i] <= hi).all()
+
+
+def test_pushes_fire_at_their_interval_with_bounded_magnitude():
+    env = Go1Env(num_envs=8, task=TaskConfig(push_interval_s=0.1, push_max_vel=0.6), seed=2)
+    td = env.reset()
+    pushes = []
+    for step in range(1, 16):
+        before = env.task.last_push.copy()
+        td = env.step(td.set("action", torch.zeros(8, 12)))["next"]
+        fired = not np.array_equal(before, env.task.last_push)
+        assert fired == (step % 5 == 0), step
+        if fired:
+            pushes.append(env.task.last_push.copy())
+    pushes = np.concatenate(pushes)
+    assert np.abs(pushes).max() <= 0.6 and np.abs(pushes).max() > 0.3
+    env.task.set_push(interval_s=0.0)
+    assert env.task.push_steps == 0
+
+
+def test_noise_stays_within_bounds():
+    cfg = TaskConfig()
+    env = Go1Env(num_envs=16, task=cfg, seed=3)
+    env.reset()
+    task = env.task
+    for _ in range(10):
+        env.rand_step()
+        noisy = task.observation()
+        clean = TaskConfig(noise=False)
+        task.cfg = clean
+        exact = task.observation()
+        task.cfg = cfg
+        d = np.abs(noisy - exact)
+        assert (d[:, 0:3] == 0).all()  # commands are not noisy
+        assert d[:, 3:6].max() <= cfg.noise_ang_vel * cfg.scale_ang + 1e-12
+        assert d[:, 6:9].max() <= cfg.noise_gravity + 1e-12
+        assert d[:, 9:21].max() <= cfg.noise_joint_pos + 1e-12
+        assert d[:, 21:33].max() <= cfg.noise_joint_vel * cfg.scale_joint_vel + 1e-12
+        assert (d[:, 33:] == 0).all()  # contacts and last action are exact
+    assert d[:, 3:33].max() > 0
+
+
+def test_trunk_ground_contact_terminates():
+    env = Go1Env(num_envs=2, seed=0)
+    env.reset()
+    env.backend.qpos[1, 2] = 0.06  # trunk lying on the floor
+    env.backend.qpos[1, 3:7] = [0, 1, 0, 0]  # upside down
+    env.backend.forward(np.array([1]))
+    td = env.rand_step()
+    assert td["next", "terminated"][:, 0].tolist() == [False, True]
+    assert not td["next", "truncated"].any()
+
+
+def test_time_limit_truncates_not_terminates():
+    env = Go1Env(num_envs=2, task=TaskConfig(episode_length_s=0.2), seed=0)
+    td = _run(env, [torch.zeros(2, 12)] * 10)
+    assert not td["truncated"][:, :9].any() and td["truncated"][:, 9].all()
+    assert not td["terminated"].any()
+
+
+def test_reward_inputs_are_physical_when_standing():
+    env = Go1Env(num_envs=2, task=TaskConfig(randomize=False, spawn_yaw_range=0, spawn_joint_noise=0), seed=0)
+    td = _run(env, [torch.zeros(2, 12)] * 150)[:, -1]
+    assert td[K.FOOT_CONTACT].all()
+    np.testing.assert_allclose(td[K.BASE_HEIGHT], 0.257, atol=0.005)
+    np.testing.assert_allclose(td[K.PROJECTED_GRAVITY], [[0, 0, -1]] * 2, atol=1e-2)
+    np.testing.assert_allclose(td[K.BASE_LIN_VEL], 0, atol=1e-2)
+    # feet below the hips in the body frame, left feet at +y
+    assert (td[K.FOOT_POS_B][..., 2] < -0.2).all()
+    assert (td[K.FOOT_POS_B][:, [1, 3], 1] > 0).all() and (td[K.FOOT_POS_B][:, [0, 2], 1] < 0).all()
+    assert (td[K.FOOT_COLLISIONS] == 0).all()
+
+
+def test_air_time_counts_the_swing_at_touchdown():
+    """Spawned 9 cm in the air: the first touchdown reports the fall's air time."""
+    env = Go1Env(num_envs=1, task=TaskConfig(randomize=False, spawn_joint_noise=0, spawn_height=0.35), seed=0)
+    td = _run(env, [torch.zeros(1, 12)] * 40)[0]
+    first = td[K.FOOT_FIRST_CONTACT]
+    step = int(torch.nonzero(first.any(-1))[0])
+    dt = env.control_dt
+    air = td[K.FOOT_AIR_TIME][step][first[step]]
+    np.testing.assert_allclose(air, dt * step, atol=1e-6)  # airborne on steps 1..step-1 + reset
+    assert (td[K.FOOT_AIR_TIME][:step] > 0).all()
