@@ -7,7 +7,8 @@ periodic target (``synloco.motion``), sampled at ``samples_per_cycle`` phases
 of one cycle and split at random 7:3 into train and validation samples. The
 planner's input at phase p is its oscillator state ``o(p T)`` (one clip cycle
 = one CPG period). Only the motor layer is fitted: a closed-form ridge fit to
-the demonstration's joints by inverse kinematics, then Adam on the MSE between
+the demonstration's joints by inverse kinematics, then Adam (cosine-decayed
+learning rate) on the MSE between
 forward kinematics of the planner's joints and the demo feet, with a penalty
 outside the Go1 joint ranges. No environment interaction. Reports the RMSE of
 the foot position (Euclidean, per foot, cm) on both sets, saves the weights
@@ -24,6 +25,7 @@ from typing import Any
 
 import hydra
 import torch
+from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from synloco.modules import kinematics
@@ -33,6 +35,7 @@ from synloco.modules.cpg_network import CPGNetwork
 from synloco.motion.data import DEFAULT_CLIP, data_dir
 from synloco.motion.demonstration import DEFAULT_HARMONICS, FootDemonstration, load_demonstration
 from synloco.motion.gait_stats import LEGS, height_correlations
+from synloco.motion.plots import plot_foot_paths, plot_joint_angles
 from synloco.motion.retarget import DEFAULT_LEG_SCALE, RetargetConfig
 
 DENSE_SAMPLES = 400  # phases used for joint-range checks, correlations and plots
@@ -134,6 +137,7 @@ def fit_motor_weights(network: CPGNetwork, states: torch.Tensor, feet: torch.Ten
     weight = torch.linalg.solve(gram, phi.T @ joints).T.contiguous().requires_grad_(True)  # (12, H)
     dense = network.features(network.cycle_states(torch.linspace(0, 1, DENSE_SAMPLES))).double()
     optimiser = torch.optim.Adam([weight], lr=cfg.adam.lr)
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimiser, T_max=max(cfg.adam.iterations, 1))
     target = feet.double()
     for _ in range(cfg.adam.iterations):
         optimiser.zero_grad()
@@ -141,6 +145,7 @@ def fit_motor_weights(network: CPGNetwork, states: torch.Tensor, feet: torch.Ten
         loss = fk_loss + cfg.adam.joint_limit_weight * _limit_penalty(dense @ weight.T)
         loss.backward()
         optimiser.step()
+        schedule.step()
     with torch.no_grad():
         network.motor.weight.copy_(weight.detach().float())
 
@@ -157,7 +162,6 @@ def run_bc(cfg: DictConfig | Mapping[str, Any] | BCConfig, output_dir: str | Pat
         container = OmegaConf.to_container(cfg, resolve=True) if isinstance(cfg, DictConfig) else dict(cfg)
         cfg = BCConfig.from_mapping(container)
     out = Path(output_dir or cfg.output_dir or ".")
-    torch.manual_seed(cfg.seed)
     demo = load_demonstration(cfg.clip_path(), cfg.retarget, cfg.harmonics)
     network = CPGNetwork(cfg.cpg)
 
@@ -185,8 +189,7 @@ def run_bc(cfg: DictConfig | Mapping[str, Any] | BCConfig, output_dir: str | Pat
     )
     save_planner(network, result.weights_path, meta=result.meta() | {"clip": demo.clip.path.name})
     if cfg.plots:
-        from synloco.motion.plots import plot_foot_paths, plot_joint_angles
-
+        out.mkdir(parents=True, exist_ok=True)
         demo_joints = kinematics.inverse_kinematics(demo.feet(dense_phases))
         result.plot_paths = [
             plot_foot_paths(demo, dense_feet, dense_phases, out / "foot_paths.png"),
@@ -196,7 +199,10 @@ def run_bc(cfg: DictConfig | Mapping[str, Any] | BCConfig, output_dir: str | Pat
 
 
 def format_report(result: BCResult) -> str:
-    lines = [f"{'foot':<6}{'train cm':>10}{'val cm':>10}{'frames cm':>11}"]
+    lines = [
+        "foot-position RMSE per foot [cm]; frames: vs the unsmoothed retargeted clip frames (loop seam included)",
+        f"{'foot':<6}{'train cm':>10}{'val cm':>10}{'frames cm':>11}",
+    ]
     for leg in LEGS:
         lines.append(
             f"{leg:<6}{result.train_rmse_cm[leg]:>10.3f}{result.val_rmse_cm[leg]:>10.3f}{result.frames_rmse_cm[leg]:>11.3f}"
@@ -219,8 +225,6 @@ def format_report(result: BCResult) -> str:
 
 @hydra.main(config_path="../conf", config_name="bc", version_base=None)
 def main(cfg: DictConfig) -> None:
-    from hydra.core.hydra_config import HydraConfig
-
     output_dir = cfg.output_dir or HydraConfig.get().runtime.output_dir
     print(format_report(run_bc(cfg, output_dir)))
 

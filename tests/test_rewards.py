@@ -220,6 +220,18 @@ def test_composed_reward_is_weighted_sum_times_dt():
     assert nxt["reward"].shape == (5, 4, 1)
 
 
+def test_zero_weight_term_is_required_but_never_added():
+    weighted_sum = R.WeightedRewardSum({"orientation": -5.0, "joint_acc": 0.0}, dt=0.02)
+    td = TensorDict(
+        {(keys.REWARD_TERMS, "orientation"): torch.tensor([[0.1]]),
+         (keys.REWARD_TERMS, "joint_acc"): torch.tensor([[float("inf")]])},
+        batch_size=[1],
+    )
+    assert weighted_sum(td)["reward"].item() == pytest.approx(-0.01)
+    with pytest.raises(R.MissingRewardInputError, match="joint_acc"):
+        weighted_sum(td.exclude((keys.REWARD_TERMS, "joint_acc")))
+
+
 def test_a_term_does_not_depend_on_the_others():
     def rollout(weights):
         env = TransformedEnv(KeyContractEnv(batch_size=[3], seed=7), R.make_reward_transform(weights))

@@ -50,16 +50,39 @@ class BatchBackend:
     def set_mass_friction(self, ids: np.ndarray, body: int, mass: np.ndarray,
                           geoms: np.ndarray, friction: np.ndarray) -> None:
         """Per-robot mass of ``body`` [kg] and sliding friction of ``geoms``; no recompile."""
-        if self._mass is None:
-            self._mass = self.batch.expand("body_mass")
-            self._friction = self.batch.expand("geom_friction")
+        self._expand()
         self._mass[ids, body] = mass
         self._friction[np.ix_(ids, geoms, [0])] = friction[:, None, None]
         self.batch.set_const(ids=ids)
 
+    def _expand(self) -> None:
+        """Give body masses and geom frictions per-robot values (once)."""
+        if self._mass is None:
+            self._mass = self.batch.expand("body_mass")
+            self._friction = self.batch.expand("geom_friction")
+
     def time(self) -> np.ndarray:
         """(N,) simulation time [s]; MuJoCo sets it to 0 when it resets a blown-up robot."""
         return self._time.reshape(self.n)
+
+    _STATE = ("qpos", "qvel", "ctrl", "act", "qacc_warmstart", "time")
+
+    def state_dict(self) -> dict:
+        """The simulations' integration state and randomised model fields (exact resume)."""
+        state = {k: self.batch.bind(k).copy() for k in self._STATE}
+        if self._mass is not None:
+            state["body_mass"], state["geom_friction"] = self._mass.copy(), self._friction.copy()
+        return state
+
+    def load_state_dict(self, state: dict) -> None:
+        if "body_mass" in state:
+            self._expand()
+            self._mass[...] = state["body_mass"]
+            self._friction[...] = state["geom_friction"]
+            self.batch.set_const()
+        for k in self._STATE:
+            self.batch.bind(k)[...] = state[k]
+        self.forward(np.arange(self.n))
 
 
 class PhysicsBackend:

@@ -116,6 +116,18 @@ class Go1Env(EnvBase):
         """Policy step [s]."""
         return self.task.dt
 
+    def get_sim_state(self) -> dict:
+        """Physics, task and observation state of every robot (numpy), for exact resume."""
+        return {"backend": self.backend.state_dict(), "task": self.task.state_dict(), "obs": self._obs.copy()}
+
+    def set_sim_state(self, state: dict) -> None:
+        if state["obs"].shape != self._obs.shape:
+            raise ValueError(f"saved env state is for {state['obs'].shape[0]} robots with "
+                             f"{state['obs'].shape[1]} observations; this env has {self._obs.shape}")
+        self.backend.load_state_dict(state["backend"])
+        self.task.load_state_dict(state["task"])
+        self._obs[...] = state["obs"]
+
     def _outputs(self) -> TensorDict:
         n = self.batch_size
         return TensorDict(features_to_tensors(self.task, self._obs), batch_size=n)
@@ -132,7 +144,8 @@ class Go1Env(EnvBase):
         return out
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        action = tensordict.get("action").detach().cpu().numpy()
+        clip = float(self.action_spec.space.high.max())
+        action = tensordict.get("action").detach().cpu().numpy().clip(-clip, clip)
         q_base = tensordict.get(K.Q_BASE_INPUT, None)
         q_base = None if q_base is None else q_base.detach().cpu().numpy()
         time_before = self.backend.time().copy()

@@ -73,7 +73,7 @@ CONTACT_PRESETS = {
 GROUND_TYPES = ("flat", "slope", "soft")
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class PayloadConfig:
     """A point-like box of ``mass`` kg welded to the trunk at ``pos`` (trunk frame, m).
 
@@ -86,7 +86,7 @@ class PayloadConfig:
     size: tuple[float, float, float] = (0.08, 0.05, 0.015)  # half sizes, visual/collision [m]
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass
 class ModelConfig:
     """Options of the compiled scene. All fields are plain values (Hydra friendly)."""
 

@@ -124,6 +124,25 @@ class Go1Task:
         self.unstable = np.zeros(n, bool)
         self.last_push = np.zeros((n, 2))  # the latest push's dv_xy [m/s], for diagnostics
 
+    _STATE = ("commands", "filtered", "last_action", "prev_action", "q_base", "q_target",
+              "last_joint_vel", "joint_acc", "air_time", "last_contact", "step_count",
+              "terminated", "truncated", "unstable", "last_push")
+
+    def state_dict(self) -> dict:
+        """Everything that evolves (arrays, features, RNG, push settings), for exact resume."""
+        return {"arrays": {k: getattr(self, k).copy() for k in self._STATE},
+                "features": {k: v.copy() for k, v in self.features.items()},
+                "rng": self.rng.bit_generator.state, "push_steps": self.push_steps,
+                "push_max_vel": self.push_max_vel, "num_unstable": self.num_unstable}
+
+    def load_state_dict(self, state: dict) -> None:
+        for k in self._STATE:
+            getattr(self, k)[...] = state["arrays"][k]
+        self.features = {k: np.array(v) for k, v in state["features"].items()}
+        self.rng.bit_generator.state = state["rng"]
+        self.push_steps, self.push_max_vel = int(state["push_steps"]), float(state["push_max_vel"])
+        self.num_unstable = int(state["num_unstable"])
+
     # ---- seeding / curriculum -------------------------------------------------
     def seed(self, seed: int) -> None:
         self.rng = np.random.default_rng(seed)

@@ -11,6 +11,7 @@ wraps the loaded network in the TensorDict shell.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +33,7 @@ def save_planner(network: CPGNetwork, path: str | Path, meta: dict[str, Any] | N
     return path
 
 
-def load_network(path: str | Path | None = None, cpg: CPGConfig | None = None) -> CPGNetwork:
+def load_network(path: str | Path | None = None, cpg: CPGConfig | Mapping[str, Any] | None = None) -> CPGNetwork:
     """A ``CPGNetwork`` with cloned weights (default: the shipped trot weights).
 
     With ``cpg`` differing from the saved config in its oscillator fields only
@@ -47,6 +48,8 @@ def load_network(path: str | Path | None = None, cpg: CPGConfig | None = None) -
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ValueError(f"{path} is not a planner file of format {FORMAT!r}")
     saved = CPGConfig.from_mapping(data["cpg"])
+    if cpg is not None and not isinstance(cpg, CPGConfig):
+        cpg = CPGConfig.from_mapping(cpg)
     if cpg is None or cpg == saved:
         network = CPGNetwork(saved)
         network.load_state_dict(data["state_dict"])

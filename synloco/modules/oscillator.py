@@ -27,6 +27,9 @@ MEASURE_STEPS = 6000  # updates over which the mean rotation per update is measu
 MIN_AMPLITUDE = 1e-6  # below this radius the oscillator is taken to have decayed
 SEED_STATE = (0.2, 0.0)  # where the transient starts; any non-zero state works
 PHASE_SEARCH_CYCLES = 30  # periods searched for the settled state nearest angle 0
+PROFILE_SEEDS = 128  # states spread over all angles, settled together to sample r(theta)
+PROFILE_STEPS = 1500  # updates to settle them (radial error ~0.98^steps for alpha = 1.01)
+PROFILE_HARMONICS = 24  # Fourier harmonics of r(theta)
 
 
 def so2_step(o: torch.Tensor, alpha: float, phi: float) -> torch.Tensor:
@@ -82,6 +85,8 @@ class LimitCycle:
         steps_per_cycle: measured period T in updates (not an integer in general).
         orbit: states ``o(0), o(1), ...`` from ``init_state`` covering one period
             and two more updates, shape (ceil(T) + 2, 2).
+        radius_profile: Fourier coefficients of the cycle's radius as a function
+            of angle, ``[a0, a1..aK, b1..bK]`` for ``a0 + sum a_n cos(n theta) + b_n sin(n theta)``.
     """
 
     alpha: float
@@ -89,17 +94,23 @@ class LimitCycle:
     init_state: np.ndarray
     steps_per_cycle: float
     orbit: np.ndarray
+    radius_profile: np.ndarray
 
     @property
     def amplitude(self) -> float:
         """Mean radius of the cycle."""
         return float(np.linalg.norm(self.orbit, axis=1).mean())
 
+    def radius(self, theta: np.ndarray) -> np.ndarray:
+        """Radius of the cycle at angles ``theta`` [rad]."""
+        return _fourier_basis(np.asarray(theta, dtype=np.float64), PROFILE_HARMONICS) @ self.radius_profile
+
     def points(self, phases: np.ndarray) -> np.ndarray:
         """States ``o(phase * T)`` for phases in [0, 1], shape (..., 2).
 
-        Between two updates the state is interpolated linearly in angle and
-        radius, which keeps it on the cycle to O(phi^2 * curvature of r(theta)).
+        Between two updates the angle is interpolated linearly in time and the
+        radius read off the cycle's fitted ``r(theta)``, so every point lies on
+        the cycle (to the fit's ~1e-9) and whole updates reproduce the orbit.
         """
         phases = np.asarray(phases, dtype=np.float64)
         if np.any(phases < 0.0) or np.any(phases > 1.0):
@@ -108,10 +119,33 @@ class LimitCycle:
         k = np.minimum(np.floor(t).astype(int), len(self.orbit) - 2)
         frac = t - k
         theta = _unwrapped_angle(self.orbit)
-        radius = np.linalg.norm(self.orbit, axis=1)
         th = theta[k] + frac * (theta[k + 1] - theta[k])
-        r = radius[k] + frac * (radius[k + 1] - radius[k])
+        r = self.radius(th)
         return np.stack((r * np.cos(th), r * np.sin(th)), axis=-1)
+
+
+def _fourier_basis(theta: np.ndarray, harmonics: int) -> np.ndarray:
+    n = np.arange(1, harmonics + 1)
+    angle = theta[..., None] * n
+    return np.concatenate((np.ones_like(theta)[..., None], np.cos(angle), np.sin(angle)), axis=-1)
+
+
+def _settled_spread(alpha: float, phi: float) -> np.ndarray:
+    """Points on the cycle at all angles, (PROFILE_SEEDS * 4, 2).
+
+    One orbit alone samples the cycle poorly when the period is close to a
+    whole number of updates (its points bunch near T angles), so many seeds
+    spread over the circle settle together and keep their spread.
+    """
+    c, s = math.cos(phi), math.sin(phi)
+    angle = np.linspace(0.0, 2.0 * math.pi, PROFILE_SEEDS, endpoint=False)
+    a, b = SEED_STATE[0] * np.cos(angle), SEED_STATE[0] * np.sin(angle)
+    collected = []
+    for t in range(PROFILE_STEPS + 4):
+        a, b = np.tanh(alpha * (c * a + s * b)), np.tanh(alpha * (-s * a + c * b))
+        if t >= PROFILE_STEPS:
+            collected.append(np.stack((a, b), axis=-1))
+    return np.concatenate(collected)
 
 
 def _settle(alpha: float, phi: float) -> np.ndarray:
@@ -131,7 +165,7 @@ def measured_steps_per_cycle(alpha: float, phi: float) -> float:
     states = simulate(alpha, phi, tuple(_settle(alpha, phi)), MEASURE_STEPS)
     theta = _unwrapped_angle(states)
     rotation = abs(theta[-1] - theta[0]) / MEASURE_STEPS  # rad per update
-    return 2.0 * math.pi / rotation
+    return float(2.0 * math.pi / rotation)
 
 
 @functools.lru_cache(maxsize=32)
@@ -142,9 +176,12 @@ def limit_cycle(alpha: float, phi: float) -> LimitCycle:
     angles = np.abs(np.arctan2(candidates[:, 1], candidates[:, 0]))
     init = candidates[int(np.argmin(angles))]
     orbit = simulate(alpha, phi, tuple(init), math.ceil(steps) + 1)
-    for array in (init, orbit):
+    samples = _settled_spread(alpha, phi)
+    basis = _fourier_basis(np.arctan2(samples[:, 1], samples[:, 0]), PROFILE_HARMONICS)
+    profile = np.linalg.lstsq(basis, np.linalg.norm(samples, axis=1), rcond=None)[0]
+    for array in (init, orbit, profile):
         array.setflags(write=False)
-    return LimitCycle(alpha=alpha, phi=phi, init_state=init, steps_per_cycle=steps, orbit=orbit)
+    return LimitCycle(alpha=alpha, phi=phi, init_state=init, steps_per_cycle=steps, orbit=orbit, radius_profile=profile)
 
 
 @functools.lru_cache(maxsize=32)
@@ -163,7 +200,7 @@ def calibrate_phi(alpha: float, steps_per_cycle: float, rtol: float = 1e-6, max_
         measured = measured_steps_per_cycle(alpha, phi)
         if abs(measured / steps_per_cycle - 1.0) < rtol:
             return phi
-        phi *= measured / steps_per_cycle
+        phi = float(phi * measured / steps_per_cycle)
     measured = measured_steps_per_cycle(alpha, phi)
     if abs(measured / steps_per_cycle - 1.0) > 1e-3:
         raise RuntimeError(

@@ -19,7 +19,9 @@ Any leading batch shape works.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import torch
 from tensordict import TensorDictBase
@@ -69,13 +71,15 @@ class GaitPlanner(TensorDictModuleBase):
         return TensorDictPrimer({CPG_STATE: Unbounded(shape=(2,), dtype=torch.float32)}, expand_specs=True)
 
 
-def load_planner(path: str | Path | None = None, cpg: CPGConfig | None = None, trainable: bool = False) -> GaitPlanner:
+def load_planner(
+    path: str | Path | None = None, cpg: CPGConfig | Mapping[str, Any] | None = None, trainable: bool = False
+) -> GaitPlanner:
     """The ``GaitPlanner`` with cloned weights; frozen unless ``trainable`` (RL only learns the residual)."""
     network = load_network(path, cpg)
     network.requires_grad_(trainable)
     return GaitPlanner(network)
 
 
-def load_default_planner(cpg: CPGConfig | None = None) -> GaitPlanner:
+def load_default_planner(cpg: CPGConfig | Mapping[str, Any] | None = None) -> GaitPlanner:
     """The planner with the shipped trot weights (``synloco/assets/planner_trot.pt``)."""
     return load_planner(DEFAULT_WEIGHTS, cpg)

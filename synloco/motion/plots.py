@@ -18,8 +18,8 @@ JOINT_NAMES = ("hip", "thigh", "calf")
 
 def plot_foot_paths(demo: FootDemonstration, planner_feet: torch.Tensor, phases: torch.Tensor, path: Path) -> Path:
     """XZ foot paths per leg in the trunk frame: clip frames, smoothed demo, planner (P, 4, 3) [m]."""
-    fig = Figure(figsize=(9, 7), layout="constrained")
-    axes = fig.subplots(2, 2, sharex=False, sharey=True)
+    fig = Figure(figsize=(10, 5.5), layout="constrained")
+    axes = fig.subplots(2, 2)
     smooth = demo.feet(phases)
     for i, (leg, ax) in enumerate(zip(LEGS, axes.flat)):
         ax.plot(demo.frame_feet[:, i, 0] * 100, demo.frame_feet[:, i, 2] * 100, "k.", ms=5, label="clip frames (Go1)")
@@ -28,7 +28,7 @@ def plot_foot_paths(demo: FootDemonstration, planner_feet: torch.Tensor, phases:
         ax.set_title(leg)
         ax.set_xlabel("x, forward [cm]")
         ax.set_ylabel("z, up [cm]")
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect("equal", adjustable="box")
         ax.grid(alpha=0.3)
     axes.flat[0].legend(fontsize=8)
     fig.suptitle("Foot paths in the trunk frame: demonstration vs cloned planner")

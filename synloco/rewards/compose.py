@@ -38,7 +38,12 @@ from torchrl.data import Composite, Unbounded
 from torchrl.envs import Compose, Transform
 
 from synloco import keys
-from synloco.rewards.base import RewardTerm, check_keys_provided, check_number
+from synloco.rewards.base import (
+    MissingRewardInputError,
+    RewardTerm,
+    check_keys_provided,
+    check_number,
+)
 from synloco.rewards.registry import TERM_REGISTRY, get_term_class, suggest, term_params
 
 POLICY_DT = 0.02  # [s] 4 physics steps of 0.005 s per action (SPEC Sec. 1)
@@ -64,12 +69,20 @@ class WeightedRewardSum(Transform):
 
     Reads ``("reward_terms", name)`` for each weighted term and *replaces* the
     env's ``"reward"`` (the base env's own reward is discarded). A weight of 0
-    is allowed: that term is still computed and logged but adds nothing.
+    is allowed: that term must still be present (it is computed and logged)
+    but is skipped in the sum, so not even a non-finite value of it leaks in.
 
     Args:
         weights: ``{term name: weight}``, numbers (bool, str, None rejected).
         dt: policy period [s]; the paper's total is sum(weight * term * dt).
         out_key: the reward key to write.
+
+    Examples:
+        >>> import torch
+        >>> from tensordict import TensorDict
+        >>> td = TensorDict({("reward_terms", "lin_vel_z"): torch.tensor([[4.0]])}, batch_size=[1])
+        >>> WeightedRewardSum({"lin_vel_z": -2.0}, dt=0.02)(td)["reward"]  # -2 * 4 * 0.02
+        tensor([[-0.1600]])
     """
 
     def __init__(
@@ -91,8 +104,11 @@ class WeightedRewardSum(Transform):
         for key, weight in zip(self.in_keys, self.weights.values()):
             term = next_tensordict.get(key, None)
             if term is None:
-                raise KeyError(f"WeightedRewardSum: {key!r} is missing; is its term before it?")
-            total = total + weight * term
+                raise MissingRewardInputError(
+                    f"WeightedRewardSum: {key!r} is not in the data; is its term before it?"
+                )
+            if weight != 0.0:
+                total = total + weight * term
         next_tensordict.set(self.out_keys[0], total * self.dt)
         return next_tensordict
 
@@ -145,6 +161,7 @@ class RewardComposer(Compose):
 
     @property
     def weighted_sum(self) -> WeightedRewardSum:
+        """The final transform, which writes the reward."""
         return self.transforms[-1]
 
     @property

@@ -1,0 +1,144 @@
+"""Env-steps/s of the batched Go1 env against its ceiling and the dm-control path.
+
+In one process, for each contact preset, N and thread count, in a trotting
+regime (an open-loop 2 Hz trot, not a robot standing still):
+
+  (a) raw ``mujoco.batch`` stepping of the same model, N and threads, with the
+      same joint targets written straight into ``ctrl`` (the ceiling);
+  (b) :class:`synloco.envs.batched.Go1Env`: the trot plus random actions through
+      the residual hook, with the full observation and every reward input;
+  (c) torchrl's ``DMControlWrapper`` + ``SerialEnv`` over the dm-control task.
+
+Prints b/a and b/c, and the memory per robot of (b). Run:
+
+    MUJOCO_GL=disable python benchmarks/env_throughput.py            # full grid
+    MUJOCO_GL=disable python benchmarks/env_throughput.py --quick    # N=256, 2 threads
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+os.environ.setdefault("MUJOCO_GL", "disable")
+
+import numpy as np  # noqa: E402
+import torch  # noqa: E402
+
+from synloco.envs.backends import BatchBackend  # noqa: E402
+from synloco.envs.batched import Go1Env  # noqa: E402
+from synloco.envs.go1_model import DEFAULT_JOINT_POS, ModelConfig, build_scene  # noqa: E402
+from synloco.envs.task import TaskConfig  # noqa: E402
+
+TROT_HZ = 2.0
+DT = 0.02  # policy step [s]
+
+
+def trot_targets(step: int, n: int) -> np.ndarray:
+    """(n, 12) open-loop trot joint targets: diagonal pairs in phase, 2 Hz."""
+    phase = 2 * np.pi * TROT_HZ * step * DT + np.array([0.0, np.pi, np.pi, 0.0])  # FR FL RR RL
+    lift = np.maximum(np.sin(phase), 0.0)
+    q = np.tile(DEFAULT_JOINT_POS, (n, 1)).reshape(n, 4, 3)
+    q[:, :, 1] += 0.25 * np.sin(phase)
+    q[:, :, 2] -= 0.6 * lift
+    return q.reshape(n, 12)
+
+
+def rss_mb() -> float:
+    with open("/proc/self/status") as f:
+        for line in f:
+            if line.startswith("VmRSS"):
+                return int(line.split()[1]) / 1024
+    return float("nan")
+
+
+def bench_raw(model_cfg, n, threads, steps) -> float:
+    backend = BatchBackend(build_scene(model_cfg), n, nthread=threads)
+    backend.qpos[:, 2] = 0.3
+    backend.forward(np.arange(n))
+    for s in range(10):
+        backend.ctrl[:] = trot_targets(s, n)
+        backend.step(4)
+    t = time.perf_counter()
+    for s in range(steps):
+        backend.ctrl[:] = trot_targets(s, n)
+        backend.step(4)
+    return n * steps / (time.perf_counter() - t)
+
+
+def bench_env(model_cfg, n, threads, steps) -> tuple[float, float, float]:
+    before = rss_mb()
+    env = Go1Env(num_envs=n, model=model_cfg, task=TaskConfig(), nthread=threads, seed=0)
+    td = env.reset()
+    mem = (rss_mb() - before) / n
+    gen = torch.Generator().manual_seed(0)
+
+    def one(s, td):
+        td.set("q_cpg", torch.as_tensor(trot_targets(s, n), dtype=torch.float32))
+        td.set("action", 0.2 * torch.randn(n, 12, generator=gen))
+        td = env.step(td)["next"]
+        if td["done"].any():
+            td = env.reset(td.set("_reset", td["done"]))
+        return td
+
+    for s in range(10):
+        td = one(s, td)
+    t = time.perf_counter()
+    falls = 0
+    for s in range(steps):
+        td = one(s, td)
+        falls += int(td["terminated"].sum()) if "terminated" in td.keys() else 0
+    rate = n * steps / (time.perf_counter() - t)
+    return rate, mem, env.num_unstable
+
+
+def bench_dm_serial(model_cfg, n, steps) -> float:
+    from torchrl.envs import SerialEnv
+
+    from synloco.envs.dm_task import make_torchrl_dm_env
+
+    env = SerialEnv(n, lambda: make_torchrl_dm_env(model=model_cfg, seed=0))
+    td = env.reset()
+    for s in range(3):
+        td = env.step(td.set("action", torch.zeros(n, 12)))["next"]
+    t = time.perf_counter()
+    for s in range(steps):
+        a = torch.as_tensor((trot_targets(s, n) - DEFAULT_JOINT_POS) / 0.25, dtype=torch.float32)
+        td = env.step(td.set("action", a))["next"]
+    rate = n * steps / (time.perf_counter() - t)
+    env.close()
+    return rate
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--n", type=int, nargs="+", default=[64, 256, 1024])
+    p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    p.add_argument("--presets", nargs="+", default=["fast", "menagerie"])
+    p.add_argument("--steps", type=int, default=200, help="policy steps per measurement")
+    p.add_argument("--dm-steps", type=int, default=20, help="policy steps of the dm-control path")
+    p.add_argument("--quick", action="store_true", help="N = 256 on 2 threads only")
+    args = p.parse_args()
+    if args.quick:
+        args.n, args.threads = [256], [2]
+    torch.set_num_threads(1)
+    print(f"{'preset':<10}{'N':>6}{'thr':>4}{'raw (a)':>10}{'env (b)':>10}{'dm (c)':>9}"
+          f"{'b/a':>7}{'b/c':>7}{'MB/robot':>10}{'blowups':>8}")
+    for preset in args.presets:
+        cfg = ModelConfig(contact=preset)
+        dm_rate = {}
+        for n in args.n:
+            for threads in args.threads:
+                a = bench_raw(cfg, n, threads, args.steps)
+                b, mem, unstable = bench_env(cfg, n, threads, args.steps)
+                if n not in dm_rate:
+                    dm_rate[n] = bench_dm_serial(cfg, min(n, 256), args.dm_steps)
+                c = dm_rate[n]
+                print(f"{preset:<10}{n:>6}{threads:>4}{a:>10.0f}{b:>10.0f}{c:>9.0f}{b / a:>7.2f}"
+                      f"{b / c:>7.1f}{mem:>10.3f}{unstable:>8d}", flush=True)
+    print("env-steps/s; (c) is serial, so it is measured on min(N, 256) envs")
+
+
+if __name__ == "__main__":
+    main()

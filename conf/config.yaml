@@ -1,0 +1,29 @@
+# Training (SYNLOCO phase 2): python -m synloco.train [+experiment=NAME] [key=value ...]
+# Groups over the typed schema synloco.config.TrainConfig; experiments are diffs.
+defaults:
+  - train_schema
+  - env: go1
+  - cpg: synloco
+  - planner: cloned
+  - reward: synloco
+  - algo: ppo_cpu
+  - curriculum: impulse
+  - logger: wandb_offline
+  - _self_
+  - experiment: null
+
+name: synloco
+seed: 0
+resume: null
+run_dir: null
+checkpoint_every: 100
+torch_threads: 2
+
+hydra:
+  run:
+    dir: runs/${name}__${seed}__${now:%Y%m%d-%H%M%S}
+  sweep:
+    dir: multirun/${now:%Y%m%d-%H%M%S}
+    subdir: ${name}__${seed}
+  job:
+    chdir: false

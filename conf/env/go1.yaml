@@ -1,0 +1,28 @@
+# The Go1 task (SPEC Sec. 1, 4, 6); fields of synloco.envs.{go1_model.ModelConfig, task.TaskConfig}.
+nthread: 2            # MuJoCo batched stepping threads
+action_clip: 10.0     # |a| limit before the residual scale
+model:
+  contact: fast       # fast (pyramidal, impratio 1, condim 3) | menagerie (elliptic, 100, condim 6)
+  ground: flat        # flat | slope | soft
+  slope_deg: 10.0
+  foot_friction: 0.8
+  added_trunk_mass: 0.0
+  kp: 75.0            # N m / rad
+  kd: 1.5             # N m s / rad
+  timestep: 0.005     # s
+task:
+  n_substeps: 4
+  episode_length_s: 20.0
+  action_scale: 0.25  # rad per unit action
+  filter_alpha: 0.7
+  vx_range: [-1.0, 1.0]
+  vy_range: [-1.0, 1.0]
+  wz_range: [-1.0, 1.0]
+  command_resample_s: 10.0
+  termination: trunk  # trunk | non_foot
+  randomize: true
+  trunk_mass_range: [-1.0, 1.0]
+  friction_range: [0.5, 1.25]
+  push_interval_s: 15.0
+  push_max_vel: 1.8
+  noise: true

@@ -1,0 +1,2 @@
+defaults: [wandb_offline, _self_]
+mode: online

@@ -1,0 +1,107 @@
+"""Training checkpoints: save everything an exact resume needs, load them safely.
+
+A checkpoint is a plain dict of tensors, numbers and strings, read back with
+``torch.load(weights_only=True)``: networks and optimiser, learning rate,
+iteration and frame count, torch's RNG, the curriculum, the config (YAML), and
+the collector's carrier plus every robot's physics and task state, so a resumed
+run continues the interrupted trajectories exactly. Loading checks the format,
+the experiment and the network shapes, and says what differs.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+FORMAT = "synloco.train/1"
+
+
+class CheckpointError(ValueError):
+    """A missing, corrupt or mismatched checkpoint."""
+
+
+def _to_torch(x):
+    if isinstance(x, np.ndarray):
+        return {"__ndarray__": torch.from_numpy(np.ascontiguousarray(x)).clone()}
+    if isinstance(x, dict):
+        return {k: _to_torch(v) for k, v in x.items()}
+    return x
+
+
+def _to_numpy(x):
+    if isinstance(x, dict):
+        if set(x) == {"__ndarray__"}:
+            return x["__ndarray__"].numpy()
+        return {k: _to_numpy(v) for k, v in x.items()}
+    return x
+
+
+def save_checkpoint(path, cfg: DictConfig, env, loss_module, optim, lr: float, iteration: int,
+                    frames: int, curriculum, collector) -> Path:
+    """Write a checkpoint atomically (a crash mid-write never corrupts the last one)."""
+    path = Path(path)
+    base = env.base_env
+    state = {
+        "format": FORMAT,
+        "experiment": str(cfg.name),
+        "config": OmegaConf.to_yaml(cfg, resolve=True),
+        "obs_dim": int(base.observation_spec["observation"].shape[-1]),
+        "action_dim": int(base.action_spec.shape[-1]),
+        "num_envs": int(base.batch_size[0]),
+        "iteration": int(iteration),
+        "frames": int(frames),
+        "lr": float(lr),
+        "loss_module": loss_module.state_dict(),
+        "optimizer": optim.state_dict(),
+        "torch_rng": torch.get_rng_state(),
+        "curriculum": {"interval_s": curriculum.interval_s, "max_vel": curriculum.max_vel,
+                       "level": curriculum.level},
+        "env_state": _to_torch(base.get_sim_state()),
+        "carrier": collector._carrier.to_dict(),
+    }
+    tmp = path.with_suffix(".tmp")
+    torch.save(state, tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def read_checkpoint(path) -> dict:
+    """The raw checkpoint dict, or a ``CheckpointError`` saying why it can't be read."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint {str(path)!r} does not exist")
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as e:  # truncated file, not a torch file, unsafe pickle
+        raise CheckpointError(f"checkpoint {str(path)!r} is corrupt or not a synloco checkpoint: {e}") from e
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise CheckpointError(f"{str(path)!r} is not a synloco training checkpoint (format {FORMAT!r})")
+    return data
+
+
+def load_checkpoint(path, cfg: DictConfig | None = None) -> dict:
+    """Read a checkpoint and check it fits ``cfg`` (same experiment, env size and shapes)."""
+    data = read_checkpoint(path)
+    if cfg is not None:
+        if data["experiment"] != cfg.name:
+            raise CheckpointError(f"checkpoint {str(path)!r} is from experiment {data['experiment']!r}, "
+                                  f"not {cfg.name!r}; resume it with +experiment={data['experiment']}")
+        if data["num_envs"] != cfg.algo.num_envs:
+            raise CheckpointError(f"checkpoint {str(path)!r} has {data['num_envs']} envs; the config asks for "
+                                  f"algo.num_envs={cfg.algo.num_envs}")
+        data["env_state"] = _to_numpy(data["env_state"])
+    return data
+
+
+def check_compatible(data: dict, loss_module) -> None:
+    """Network shapes of the checkpoint against ``loss_module``, naming the first mismatch."""
+    own = loss_module.state_dict()
+    for key, value in data["loss_module"].items():
+        if key in own and own[key].shape != value.shape:
+            raise CheckpointError(f"checkpoint parameter {key} has shape {tuple(value.shape)}, the policy "
+                                  f"built from this config has {tuple(own[key].shape)} (other observation "
+                                  f"size or planner setting?)")

@@ -1,0 +1,116 @@
+"""Typed schema of the training config (Hydra structured config, STYLE.md point 7).
+
+``conf/config.yaml`` composes groups (``env``, ``cpg``, ``planner``, ``reward``,
+``algo``, ``curriculum``, ``logger``) over this schema, so a typo'd key or a
+wrong type fails at composition with Hydra's own message naming it. Experiments
+(``conf/experiment/``) are diffs over the defaults.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+from hydra.core.config_store import ConfigStore
+
+from synloco.envs.go1_model import ModelConfig
+from synloco.envs.task import TaskConfig
+from synloco.modules.policy import PolicyConfig
+
+PLANNER_INITS = ("cloned", "default_pose")
+
+
+@dataclass
+class EnvConfig:
+    nthread: int = 2  # threads of MuJoCo's batched stepping
+    action_clip: float = 10.0  # |a| limit before the residual scale
+    model: ModelConfig = field(default_factory=ModelConfig)
+    task: TaskConfig = field(default_factory=TaskConfig)
+
+
+@dataclass
+class PlannerConfig:
+    """The CPG planner in the policy graph (SYNLOCO Sec. III)."""
+
+    enabled: bool = True  # False: the no-CPG ablation, q = q_default + scale * a
+    weights: Optional[str] = None  # planner file; None: the shipped trot weights
+    init: str = "cloned"  # "cloned": BC weights; "default_pose": motor layer plays the default pose
+
+
+@dataclass
+class PPOConfig:
+    """PPO hyper-parameters (SYNLOCO Table II; rsl_rl's adaptive learning rate)."""
+
+    num_envs: int = 256
+    steps_per_env: int = 24  # rollout length per iteration
+    num_minibatches: int = 4
+    epochs: int = 5
+    iterations: int = 1500
+    lr: float = 1.0e-3
+    adaptive_lr: bool = True
+    desired_kl: float = 0.01
+    lr_min: float = 1.0e-5
+    lr_max: float = 1.0e-2
+    gamma: float = 0.99
+    lmbda: float = 0.95
+    entropy_coef: float = 0.01
+    clip_epsilon: float = 0.2
+    value_coef: float = 1.0
+    max_grad_norm: float = 1.0
+
+
+@dataclass
+class CurriculumConfig:
+    """Impulse curriculum (SPEC Sec. 6): stronger, more frequent pushes as tracking improves."""
+
+    enabled: bool = True
+    start_interval_s: float = 15.0
+    start_max_vel: float = 1.8  # m/s
+    threshold: float = 0.7  # mean tracking_lin_vel term per step, in [0, 1]
+    interval_factor: float = 0.9  # interval *= factor at each promotion
+    vel_step: float = 0.1  # max |dv| += step at each promotion [m/s]
+    min_interval_s: float = 5.0
+    max_vel: float = 3.0  # m/s
+
+
+@dataclass
+class LoggerConfig:
+    mode: str = "offline"  # wandb mode: online | offline | disabled
+    project: str = "synloco"
+    entity: Optional[str] = None
+    log_every: int = 1  # iterations
+    progress: bool = True  # a tqdm progress bar
+
+
+@dataclass
+class TrainConfig:
+    experiment: Optional[str] = None
+    name: str = "synloco"  # experiment name, part of the run name
+    seed: int = 0
+    resume: Optional[str] = None  # checkpoint to continue from
+    run_dir: Optional[str] = None  # None: Hydra's run directory
+    checkpoint_every: int = 100  # iterations; 0 = only the final one
+    torch_threads: int = 2
+    env: EnvConfig = field(default_factory=EnvConfig)
+    cpg: Any = None  # conf/cpg/*: fields of synloco.modules.cpg_config.CPGConfig (frozen, validated)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    policy: PolicyConfig = field(default_factory=PolicyConfig)
+    reward: Any = None  # conf/reward/*: {terms: {name: weight}, dt, params...}
+    algo: PPOConfig = field(default_factory=PPOConfig)
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+
+
+def register_configs() -> None:
+    """Register the schema (``train_schema``) in Hydra's ConfigStore."""
+    ConfigStore.instance().store(name="train_schema", node=TrainConfig)
+
+
+def validate(cfg) -> None:
+    """Checks Hydra's schema cannot express: choices among strings."""
+    if cfg.planner.init not in PLANNER_INITS:
+        raise ValueError(f"Unknown planner.init {cfg.planner.init!r}; valid choices: {list(PLANNER_INITS)}")
+    if cfg.logger.mode not in ("online", "offline", "disabled"):
+        raise ValueError(f"Unknown logger.mode {cfg.logger.mode!r}; valid choices: ['online', 'offline', 'disabled']")
+    if cfg.reward is None or "terms" not in cfg.reward:
+        raise ValueError("reward config has no 'terms'; pick one of conf/reward/*.yaml, e.g. reward=synloco")

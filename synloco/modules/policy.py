@@ -1,0 +1,136 @@
+"""The policy graph of SYNLOCO (Fig. 2) and its critic, built from env specs.
+
+    planner (GaitPlanner) -> policy input -> actor MLP -> action a (residual)
+                                                         env: q = q_CPG + scale * a
+
+For the no-CPG ablation the planner is absent: the policy input is the env's
+observation alone and the env's residual hook uses the default pose.
+Network input sizes are read off a reset tensordict of the env, never typed
+into a config (STYLE.md point 8).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Sequence
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModule, TensorDictModuleBase, TensorDictSequential
+from torch import nn
+from torchrl.modules import MLP, ProbabilisticActor, ValueOperator
+from torchrl.modules.distributions import IndependentNormal
+
+from synloco import keys as K
+from synloco.envs.go1_model import DEFAULT_JOINT_POS
+from synloco.modules.cpg_network import CPGNetwork
+from synloco.modules.planner import GaitPlanner
+
+POLICY_INPUT = "policy_input"
+PLANNER_SIGNALS = ("oscillator", "q_cpg")
+
+
+@dataclasses.dataclass
+class PolicyConfig:
+    """Actor and critic MLPs (SYNLOCO Sec. IV: [512, 256, 128], ELU)."""
+
+    actor_hidden: tuple[int, ...] = (512, 256, 128)
+    critic_hidden: tuple[int, ...] = (512, 256, 128)
+    activation: str = "elu"
+    init_noise_std: float = 1.0  # initial action std (rsl_rl's value)
+    planner_signal: tuple[str, ...] = PLANNER_SIGNALS  # what of the planner the networks see
+
+
+ACTIVATIONS = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
+
+
+class PlannerReadout(TensorDictModuleBase):
+    """The planner's outputs at the current state, without advancing it (for the critic).
+
+    Reads ``cpg_state`` and ``is_init``; writes ``cpg_signal`` and ``q_cpg``,
+    exactly as :class:`GaitPlanner` does for the same inputs.
+    """
+
+    def __init__(self, network: CPGNetwork):
+        super().__init__()
+        self.network = network
+        self.in_keys, self.out_keys = [K.CPG_STATE, K.IS_INIT], [K.CPG_SIGNAL, K.Q_CPG]
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        o = torch.where(td.get(K.IS_INIT), self.network.init_state, td.get(K.CPG_STATE))
+        td.set(K.CPG_SIGNAL, o)
+        td.set(K.Q_CPG, self.network(o))
+        return td
+
+
+class PolicyInput(TensorDictModuleBase):
+    """Concatenates the env's observation with the configured planner signals."""
+
+    def __init__(self, signals: Sequence[str]):
+        super().__init__()
+        bad = [s for s in signals if s not in PLANNER_SIGNALS]
+        if bad:
+            raise ValueError(f"Unknown planner_signal {bad}; valid choices: {list(PLANNER_SIGNALS)}")
+        self.signals = tuple(signals)
+        self.in_keys = [K.OBSERVATION] + [K.CPG_SIGNAL if s == "oscillator" else K.Q_CPG for s in signals]
+        self.out_keys = [POLICY_INPUT]
+        self.register_buffer("default_q", torch.as_tensor(DEFAULT_JOINT_POS, dtype=torch.float32))
+
+    def forward(self, td: TensorDictBase) -> TensorDictBase:
+        parts = [td.get(K.OBSERVATION)]
+        for s in self.signals:
+            parts.append(td.get(K.CPG_SIGNAL) if s == "oscillator" else td.get(K.Q_CPG) - self.default_q)
+        td.set(POLICY_INPUT, torch.cat(parts, -1))
+        return td
+
+
+def _mlp(out: int, hidden: Sequence[int], activation: str) -> MLP:
+    if activation not in ACTIVATIONS:
+        raise ValueError(f"Unknown activation {activation!r}; valid choices: {sorted(ACTIVATIONS)}")
+    return MLP(out_features=out, num_cells=list(hidden), activation_class=ACTIVATIONS[activation])
+
+
+class GaussianHead(nn.Module):
+    """MLP mean and a state-independent std (rsl_rl's actor): (loc, scale)."""
+
+    def __init__(self, net: nn.Module, n_act: int, init_std: float):
+        super().__init__()
+        self.net = net
+        self.log_std = nn.Parameter(torch.full((n_act,), float(init_std)).log())
+
+    def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        loc = self.net(x)
+        return loc, self.log_std.exp().expand_as(loc)
+
+
+def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
+    """(policy, actor, critic) for ``env`` (a TransformedEnv carrying the planner's primer).
+
+    ``policy`` is the collector's module (planner -> input -> actor); ``actor`` and
+    ``critic`` are what ``ClipPPOLoss`` trains (both start from the planner readout
+    so they see the same input on collected data).
+    """
+    signals = cfg.planner_signal if planner is not None else ()
+    to_input = PolicyInput(signals)
+    probe = env.fake_tensordict()
+    if planner is not None:
+        PlannerReadout(planner.network)(probe)
+    n_in = to_input(probe).get(POLICY_INPUT).shape[-1]
+    n_act = env.action_spec.shape[-1]
+    head = GaussianHead(_mlp(n_act, cfg.actor_hidden, cfg.activation), n_act, cfg.init_noise_std)
+    head(torch.zeros(1, n_in))  # materialise the lazy first layer on the input size
+    dist_params = TensorDictModule(head, in_keys=[POLICY_INPUT], out_keys=["loc", "scale"])
+    prefix = [PlannerReadout(planner.network)] if planner is not None else []
+    actor = ProbabilisticActor(
+        TensorDictSequential(*prefix, to_input, dist_params),
+        in_keys=["loc", "scale"], out_keys=["action"], spec=env.action_spec,
+        distribution_class=IndependentNormal, return_log_prob=True)
+    value_net = _mlp(1, cfg.critic_hidden, cfg.activation)
+    value_net(torch.zeros(1, n_in))
+    critic = TensorDictSequential(*prefix, to_input,
+                                  ValueOperator(value_net, in_keys=[POLICY_INPUT]))
+    if planner is None:
+        policy = actor
+    else:
+        policy = TensorDictSequential(planner, actor)
+    return policy, actor, critic

@@ -1,0 +1,320 @@
+"""Residual PPO training, SYNLOCO phase 2 (Sec. IV): ``python -m synloco.train``.
+
+Read top to bottom (CleanRL's order): build env, planner and networks; then each
+iteration collects ``num_envs x steps_per_env`` frames with torchrl's
+``Collector``, computes GAE, runs ``epochs x num_minibatches`` ``ClipPPOLoss``
+updates with rsl_rl's adaptive learning rate, drives the impulse curriculum,
+logs every reward term, and checkpoints. ``train(cfg)`` is importable; the
+Hydra entry point at the bottom only wraps it.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+from tensordict import TensorDict
+from torchrl.collectors import Collector
+from torchrl.envs import Compose, InitTracker, RewardSum, StepCounter, TransformedEnv
+from torchrl.objectives import ClipPPOLoss
+from torchrl.objectives.value import GAE
+
+from synloco import keys as K
+from synloco.checkpoint import CheckpointError, check_compatible, load_checkpoint, save_checkpoint
+from synloco.config import register_configs, validate
+from synloco.envs.batched import Go1Env
+from synloco.modules.cpg_config import CPGConfig
+from synloco.modules.planner import GaitPlanner, load_planner
+from synloco.modules.policy import GaussianHead, make_actor_critic
+from synloco.rewards import RewardComposer, make_reward_transform
+
+
+# ---------------------------------------------------------------------------
+# factories
+# ---------------------------------------------------------------------------
+def make_planner(cfg: DictConfig) -> GaitPlanner | None:
+    """The frozen CPG planner of the config, or None for the no-CPG ablation."""
+    if not cfg.planner.enabled:
+        return None
+    cpg = CPGConfig.from_mapping(OmegaConf.to_container(cfg.cpg, resolve=True))
+    planner = load_planner(cfg.planner.weights, cpg)
+    if cfg.planner.init == "default_pose":
+        fit_default_pose(planner)
+    return planner
+
+
+def fit_default_pose(planner: GaitPlanner) -> None:
+    """Motor weights that play the default pose at every phase (least squares on the cycle)."""
+    from synloco.envs.go1_model import DEFAULT_JOINT_POS
+
+    net = planner.network
+    with torch.no_grad():
+        states = net.cycle_states(np.linspace(0.0, 1.0, 200, endpoint=False))
+        feats = net.features(states).double()
+        target = torch.as_tensor(DEFAULT_JOINT_POS).expand(len(states), -1)
+        weight = torch.linalg.lstsq(feats, target).solution.T
+        net.motor.weight.copy_(weight.float())
+
+
+def make_env(cfg: DictConfig, planner: GaitPlanner | None, num_envs: int | None = None,
+             seed: int | None = None) -> TransformedEnv:
+    """The batched Go1 env with InitTracker, the planner's primer and the reward stack."""
+    base = Go1Env(num_envs=num_envs or cfg.algo.num_envs, model=OmegaConf.to_object(cfg.env.model),
+                  task=OmegaConf.to_object(cfg.env.task), nthread=cfg.env.nthread,
+                  seed=cfg.seed if seed is None else seed, action_clip=cfg.env.action_clip)
+    reward = OmegaConf.to_container(cfg.reward, resolve=True)
+    reward = {k: v for k, v in reward.items() if not k.startswith("_")}
+    reward["dt"] = base.control_dt
+    transforms = [InitTracker()]
+    if planner is not None:
+        transforms.append(planner.make_tensordict_primer())
+    transforms += [make_reward_transform(**reward), RewardSum(), StepCounter()]
+    return TransformedEnv(base, Compose(*transforms))
+
+
+# ---------------------------------------------------------------------------
+# PPO pieces that torchrl leaves to the user
+# ---------------------------------------------------------------------------
+def gaussian_kl(loc0, scale0, loc1, scale1) -> torch.Tensor:
+    """KL(N0 || N1) of diagonal Gaussians, summed over action dims (rsl_rl's formula)."""
+    return (torch.log(scale1 / scale0) + (scale0**2 + (loc0 - loc1) ** 2) / (2 * scale1**2) - 0.5).sum(-1)
+
+
+def adapt_lr(lr: float, kl: float, algo) -> float:
+    """rsl_rl's rule: lr / 1.5 when KL > 2 x desired, lr x 1.5 when KL < desired / 2."""
+    if kl > 2.0 * algo.desired_kl:
+        return max(algo.lr_min, lr / 1.5)
+    if kl < 0.5 * algo.desired_kl:
+        return min(algo.lr_max, lr * 1.5)
+    return lr
+
+
+@dataclass
+class ImpulseCurriculum:
+    """SPEC Sec. 6: promote (shorter interval, larger pushes) when tracking passes a threshold."""
+
+    interval_s: float
+    max_vel: float
+    level: int = 0
+
+    def update(self, mean_tracking: float, cfg) -> bool:
+        if not cfg.enabled or mean_tracking < cfg.threshold:
+            return False
+        new_interval = max(cfg.min_interval_s, self.interval_s * cfg.interval_factor)
+        new_vel = min(cfg.max_vel, self.max_vel + cfg.vel_step)
+        if (new_interval, new_vel) == (self.interval_s, self.max_vel):
+            return False
+        self.interval_s, self.max_vel, self.level = new_interval, new_vel, self.level + 1
+        return True
+
+
+def _mean(x: torch.Tensor) -> float:
+    return float(x.float().mean()) if x.numel() else float("nan")
+
+
+def iteration_metrics(data: TensorDict, term_names) -> dict[str, float]:
+    """Per-term reward means, episode stats of finished episodes, tracking errors."""
+    nxt = data["next"]
+    m = {f"reward/{n}": _mean(nxt[K.REWARD_TERMS, n]) for n in term_names}
+    m["reward/total_per_step"] = _mean(nxt["reward"])
+    done = nxt["done"][..., 0]
+    m["train/episodes_done"] = int(done.sum())
+    if done.any():
+        m["train/episode_return"] = _mean(nxt["episode_reward"][done])
+        m["train/episode_length"] = _mean(nxt["step_count"][done])
+        m["train/fall_fraction"] = _mean(nxt["terminated"][..., 0][done])
+    cmd, vel = nxt[K.COMMANDS], nxt[K.BASE_LIN_VEL]
+    m["train/lin_vel_error"] = _mean((cmd[..., :2] - vel[..., :2]).norm(dim=-1))
+    m["train/ang_vel_error"] = _mean((cmd[..., 2] - nxt[K.BASE_ANG_VEL][..., 2]).abs())
+    m["train/physics_unstable"] = int(nxt[K.PHYSICS_UNSTABLE].sum())
+    return m
+
+
+def run_name(cfg: DictConfig) -> str:
+    """``task__experiment__seed__time`` (STYLE.md point 12)."""
+    return f"go1__{cfg.name}__{cfg.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
+
+
+# ---------------------------------------------------------------------------
+# the training loop
+# ---------------------------------------------------------------------------
+def train(cfg: DictConfig) -> dict:
+    """Train one residual policy for ``cfg.algo.iterations`` iterations; returns a summary."""
+    validate(cfg)
+    torch.set_num_threads(cfg.torch_threads)
+    torch.manual_seed(cfg.seed)
+    algo = cfg.algo
+    run_dir = Path(cfg.run_dir or _hydra_run_dir() or f"runs/{run_name(cfg)}")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    ckpt = load_checkpoint(cfg.resume, cfg) if cfg.resume else None
+
+    planner = make_planner(cfg)
+    env = make_env(cfg, planner)
+    policy, actor, critic = make_actor_critic(env, cfg.policy, planner)
+    loss_module = ClipPPOLoss(actor, critic, clip_epsilon=algo.clip_epsilon,
+                              entropy_coeff=algo.entropy_coef, critic_coeff=algo.value_coef,
+                              loss_critic_type="l2", normalize_advantage=True)
+    gae = GAE(gamma=algo.gamma, lmbda=algo.lmbda, value_network=critic, average_gae=False)
+    optim = torch.optim.Adam(loss_module.parameters(), lr=algo.lr)
+    lr = algo.lr
+    curriculum = ImpulseCurriculum(cfg.curriculum.start_interval_s, cfg.curriculum.start_max_vel)
+    start_iter, frames = 0, 0
+    if ckpt is not None:
+        check_compatible(ckpt, loss_module)
+        loss_module.load_state_dict(ckpt["loss_module"])
+        optim.load_state_dict(ckpt["optimizer"])
+        lr, start_iter, frames = ckpt["lr"], ckpt["iteration"], ckpt["frames"]
+        curriculum = ImpulseCurriculum(**ckpt["curriculum"])
+    if cfg.curriculum.enabled:
+        env.base_env.task.set_push(curriculum.interval_s, curriculum.max_vel)
+
+    frames_per_batch = algo.num_envs * algo.steps_per_env
+    remaining = algo.iterations - start_iter
+    if remaining <= 0:
+        raise CheckpointError(f"checkpoint {cfg.resume} is at iteration {start_iter}; "
+                              f"algo.iterations={algo.iterations} leaves nothing to train")
+    collector = Collector(env, policy, frames_per_batch=frames_per_batch,
+                          total_frames=remaining * frames_per_batch, split_trajs=False)
+    if ckpt is not None:  # continue the interrupted trajectories exactly
+        env.base_env.set_sim_state(ckpt["env_state"])
+        collector._carrier.update(TensorDict(ckpt["carrier"], batch_size=env.batch_size))
+        torch.set_rng_state(ckpt["torch_rng"])
+
+    term_names = next(t for t in env.transform if isinstance(t, RewardComposer)).terms
+    head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
+    logger = _make_logger(cfg, run_dir)
+    history: list[dict] = []
+    progress = _progress(cfg, start_iter, algo.iterations)
+    minibatch = frames_per_batch // algo.num_minibatches
+    t_last = time.perf_counter()
+    for it, data in enumerate(collector, start=start_iter + 1):
+        t_collect = time.perf_counter() - t_last
+        # ---- advantage ------------------------------------------------------
+        with torch.no_grad():
+            gae(data)
+        flat = data.reshape(-1)
+        # ---- PPO update -----------------------------------------------------
+        t0 = time.perf_counter()
+        stats = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "kl": 0.0}
+        n_updates = 0
+        for _ in range(algo.epochs):
+            for idx in torch.randperm(frames_per_batch).split(minibatch):
+                mb = flat[idx]
+                losses = loss_module(mb)
+                loss = losses["loss_objective"] + losses["loss_critic"] + losses["loss_entropy"]
+                optim.zero_grad()
+                loss.backward()
+                torch.nn.utils.clip_grad_norm_(loss_module.parameters(), algo.max_grad_norm)
+                with torch.no_grad():
+                    new = actor.get_dist(mb.copy()).base_dist
+                    kl = float(gaussian_kl(mb["loc"], mb["scale"], new.loc, new.scale).mean())
+                if algo.adaptive_lr:
+                    lr = adapt_lr(lr, kl, algo)
+                    for g in optim.param_groups:
+                        g["lr"] = lr
+                optim.step()
+                for k in ("loss_objective", "loss_critic", "loss_entropy"):
+                    stats[k] += float(losses[k].detach())
+                stats["kl"] += kl
+                n_updates += 1
+        t_update = time.perf_counter() - t0
+        collector.update_policy_weights_()
+        frames += frames_per_batch
+        # ---- curriculum, logging, checkpoint --------------------------------
+        metrics = iteration_metrics(data, term_names)
+        if curriculum.update(metrics.get("reward/tracking_lin_vel", 0.0), cfg.curriculum):
+            env.base_env.task.set_push(curriculum.interval_s, curriculum.max_vel)
+        metrics.update({f"train/{k}": v / n_updates for k, v in stats.items()})
+        metrics.update({
+            "train/lr": lr, "train/action_std": float(head.log_std.detach().exp().mean()),
+            "train/curriculum_level": curriculum.level, "train/push_interval_s": curriculum.interval_s,
+            "train/push_max_vel": curriculum.max_vel, "time/collect_fps": frames_per_batch / t_collect,
+            "time/update_fps": frames_per_batch * algo.epochs / t_update,
+            "time/iteration_s": t_collect + t_update, "train/frames": frames, "train/iteration": it})
+        history.append(metrics)
+        if it % cfg.logger.log_every == 0:
+            logger.log_metrics(metrics, step=frames)
+        _write_jsonl(run_dir / "metrics.jsonl", metrics)
+        progress.set_postfix(ret=f"{metrics.get('train/episode_return', float('nan')):.2f}",
+                             len=f"{metrics.get('train/episode_length', float('nan')):.0f}",
+                             track=f"{metrics.get('reward/tracking_lin_vel', float('nan')):.2f}",
+                             fps=f"{frames_per_batch / (t_collect + t_update):.0f}")
+        progress.update(1)
+        if (cfg.checkpoint_every and it % cfg.checkpoint_every == 0) or it == algo.iterations:
+            save_checkpoint(run_dir / f"checkpoint_{it:06d}.pt", cfg, env, loss_module, optim, lr, it, frames,
+                            curriculum, collector)
+            save_checkpoint(run_dir / "checkpoint_last.pt", cfg, env, loss_module, optim, lr, it, frames,
+                            curriculum, collector)
+        t_last = time.perf_counter()
+    progress.close()
+    collector.shutdown()
+    logger_finish(logger)
+    return {"run_dir": str(run_dir), "history": history, "frames": frames,
+            "checkpoint": str(run_dir / "checkpoint_last.pt")}
+
+
+# ---------------------------------------------------------------------------
+# small helpers
+# ---------------------------------------------------------------------------
+def _hydra_run_dir() -> str | None:
+    from hydra.core.hydra_config import HydraConfig
+
+    return HydraConfig.get().runtime.output_dir if HydraConfig.initialized() else None
+
+
+def _progress(cfg, start, total):
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=start, disable=not cfg.logger.progress, desc=f"train {cfg.name}",
+                unit="it", dynamic_ncols=True)
+
+
+def _make_logger(cfg, run_dir: Path):
+    from torchrl.record.loggers import WandbLogger
+
+    os.environ.setdefault("WANDB_SILENT", "true")
+    return WandbLogger(exp_name=run_dir.name, offline=cfg.logger.mode == "offline", save_dir=str(run_dir),
+                       project=cfg.logger.project, entity=cfg.logger.entity, mode=cfg.logger.mode,
+                       config=OmegaConf.to_container(cfg, resolve=True), log_env_packages=False)
+
+
+def logger_finish(logger) -> None:
+    try:
+        logger.experiment.finish()
+    except AttributeError:
+        pass
+
+
+def _write_jsonl(path: Path, metrics: dict) -> None:
+    import json
+
+    clean = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in metrics.items()}
+    with open(path, "a") as f:
+        f.write(json.dumps(clean) + "\n")
+
+
+register_configs()
+
+
+def main() -> None:
+    import hydra
+
+    os.environ.setdefault("MUJOCO_GL", "disable")
+
+    @hydra.main(config_path="../conf", config_name="config", version_base=None)
+    def _main(cfg: DictConfig) -> None:
+        summary = train(cfg)
+        print(f"run: {summary['run_dir']}  frames: {summary['frames']}  checkpoint: {summary['checkpoint']}")
+
+    _main()
+
+
+if __name__ == "__main__":
+    main()

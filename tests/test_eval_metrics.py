@@ -1,0 +1,245 @@
+"""Evaluation metrics on synthetic trajectories with known answers (SYNLOCO Sec. V, SPEC Sec. 7)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from synloco.eval import metrics as m
+
+DT = 0.02  # policy step [s]
+TROT = (0.0, 0.5, 0.5, 0.0)  # phase offsets per leg FR, FL, RR, RL [cycles]
+PACE = (0.0, 0.5, 0.0, 0.5)
+BOUND = (0.0, 0.0, 0.5, 0.5)
+
+
+def gait(offsets, freq=1.5, duty=0.6, steps=500, dt=DT) -> np.ndarray:
+    """Contacts (T, 4): a foot is in stance for the first ``duty`` of its cycle."""
+    phase = (np.arange(steps)[:, None] * dt * freq + np.asarray(offsets)) % 1.0
+    return phase < duty
+
+
+# ---- gait ---------------------------------------------------------------------
+def test_trot_frequency_and_duty_factor():
+    contacts = gait(TROT, freq=1.5, duty=0.6)
+    assert m.gait_frequency(contacts, DT) == pytest.approx(1.5, rel=0.02)
+    np.testing.assert_allclose(m.duty_factor(contacts), 0.6, atol=0.01)
+
+
+def test_frequency_robust_to_contact_chatter():
+    contacts = gait(TROT, freq=1.5, duty=0.6)
+    rng = np.random.default_rng(0)
+    noisy = contacts ^ (rng.random(contacts.shape) < 0.03)  # single-sample flips
+    assert m.gait_frequency(noisy, DT) == pytest.approx(1.5, rel=0.02)
+
+
+def test_debounce_removes_short_runs_only():
+    contacts = np.zeros((40, 4), bool)
+    contacts[10:12] = True  # 0.04 s blip: chatter
+    contacts[20:30] = True  # 0.2 s stance: kept with its edges
+    clean = m.debounce_contacts(contacts, DT, min_phase_s=0.04)
+    expected = np.zeros_like(contacts)
+    expected[20:30] = True
+    np.testing.assert_array_equal(clean, expected)
+
+
+def test_standing_still_has_no_frequency():
+    contacts = np.ones((100, 4), bool)
+    assert math.isnan(m.gait_frequency(contacts, DT))
+    relations = m.phase_relations(contacts, DT)
+    assert m.classify_gait(relations) == "other"
+
+
+def test_pure_trot_phase_relations():
+    relations = m.phase_relations(gait(TROT, duty=0.5), DT)
+    assert relations.diagonal_agreement == 1.0
+    assert relations.adjacent_agreement == 0.0
+    assert relations.diagonal_correlation == pytest.approx(1.0)
+    assert relations.adjacent_correlation == pytest.approx(-1.0, abs=0.02)
+    for a, b in m.DIAGONAL_PAIRS:
+        assert relations.pairs[f"{a}-{b}"].lag_cycles == pytest.approx(0.0, abs=0.05)
+    for a, b in m.ADJACENT_PAIRS:
+        assert abs(relations.pairs[f"{a}-{b}"].lag_cycles) == pytest.approx(0.5, abs=0.05)
+    assert m.is_trot(relations)
+    assert set(relations.as_dict()) >= {"FR-RL/agreement", "diagonal_agreement", "frequency_hz"}
+
+
+def test_trot_with_long_stance_is_still_trot():
+    relations = m.phase_relations(gait(TROT, duty=0.6), DT)
+    assert relations.diagonal_agreement == 1.0
+    assert relations.adjacent_agreement == pytest.approx(0.2, abs=0.02)
+    assert m.is_trot(relations)
+
+
+@pytest.mark.parametrize(("offsets", "name"), [(PACE, "pace"), (BOUND, "bound")])
+def test_pace_and_bound_are_not_trot(offsets, name):
+    relations = m.phase_relations(gait(offsets, duty=0.5), DT)
+    assert relations.diagonal_agreement == 0.0
+    assert not m.is_trot(relations)
+    assert m.classify_gait(relations) == name
+
+
+def test_contacts_from_heights():
+    heights = np.array([[0.01, 0.05, 0.029, 0.031]])
+    np.testing.assert_array_equal(m.contacts_from_heights(heights), [[True, False, True, False]])
+
+
+# ---- feet -------------------------------------------------------------------------
+def swing_heights(contacts, peak, stance_z=0.02):
+    """Foot heights: ``stance_z`` in stance, a half sine of ``peak`` over each swing."""
+    z = np.full(contacts.shape, stance_z)
+    for leg in range(4):
+        edges = np.flatnonzero(np.diff(np.concatenate(([1], contacts[:, leg], [1])).astype(int)))
+        for a, b in zip(edges[::2], edges[1::2]):  # (lift-off, touchdown) of every swing
+            n = b - a
+            z[a:b, leg] += peak[leg] * np.sin(np.pi * (np.arange(n) + 1) / (n + 1))
+    return z
+
+
+def test_clearance_of_known_swing_peak():
+    contacts = np.ones((60, 4), bool)
+    contacts[10:29] = False  # 19 swing samples: the 10th sits on the sine's peak
+    contacts[40:59] = False
+    peaks = np.array([0.07, 0.07, 0.04, 0.04])
+    clearance = m.foot_clearance(swing_heights(contacts, peaks), contacts)
+    np.testing.assert_allclose(clearance, peaks, atol=1e-9)
+    assert m.front_rear_mean(clearance) == pytest.approx((0.07, 0.04))
+
+
+def test_clearance_accepts_positions_and_ignores_cut_swings():
+    contacts = gait(TROT)
+    z = swing_heights(contacts, np.full(4, 0.05))
+    z[:3] = 1.0  # a swing cut by the window's start must not count
+    pos = np.zeros((*z.shape, 3))
+    pos[..., 2] = z
+    contacts[:3] = False
+    np.testing.assert_allclose(m.foot_clearance(pos, contacts), 0.05, atol=0.003)
+    assert np.isnan(m.foot_clearance(z, np.ones_like(contacts))).all()
+
+
+def test_step_length_of_known_stride():
+    speed, freq = 0.6, 1.5  # m/s, Hz: stride = speed / freq = 0.4 m
+    contacts = gait(TROT, freq=freq, duty=0.6)
+    t = np.arange(contacts.shape[0]) * DT
+    xy = np.zeros((*contacts.shape, 2))
+    for leg in range(4):
+        hold = speed * t[0]
+        for k in range(contacts.shape[0]):
+            if not contacts[k, leg]:  # swing: move with the trunk, land ahead
+                hold = speed * t[k] + 0.1
+            xy[k, leg, 0] = hold
+    stride = m.step_length(xy, contacts)
+    np.testing.assert_allclose(stride, speed / freq, rtol=0.03)
+    np.testing.assert_allclose(m.stance_slip(xy, contacts), 0.0)
+
+
+def test_stance_slip_of_sliding_foot():
+    contacts = np.zeros((30, 4), bool)
+    contacts[5:25] = True
+    xy = np.zeros((30, 4, 2))
+    xy[5:25, :, 1] = np.linspace(0.0, 0.05, 20)[:, None]
+    np.testing.assert_allclose(m.stance_slip(xy, contacts), 0.05)
+
+
+# ---- trunk ------------------------------------------------------------------------
+def test_tracking_stats_of_known_signal():
+    t = np.arange(1000) * DT
+    v = 0.5 + 0.1 * np.sin(2 * np.pi * t)  # whole periods: mean 0.5, std 0.1 / sqrt 2
+    stats = m.tracking_stats(np.stack([v, v], axis=1), 0.6)
+    assert stats["mean"] == pytest.approx(0.5)
+    assert stats["std"] == pytest.approx(0.1 / math.sqrt(2))
+    assert stats["mae"] == pytest.approx(0.1)
+    assert stats["rmse"] == pytest.approx(math.sqrt(0.01 + 0.005))
+    with pytest.raises(ValueError, match="broadcast"):
+        m.tracking_stats(v, np.zeros(3))
+
+
+def rotation(pitch, roll):
+    """R = Ry(pitch) Rx(roll) (yaw 0)."""
+    cp, sp, cr, sr = np.cos(pitch), np.sin(pitch), np.cos(roll), np.sin(roll)
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    return ry @ rx
+
+
+def test_pitch_roll_from_known_rotation():
+    pitch, roll = np.radians(5.0), np.radians(-3.0)
+    g_body = rotation(pitch, roll).T @ np.array([0.0, 0.0, -1.0])
+    p, r = m.pitch_roll_from_gravity(g_body)
+    assert (p, r) == pytest.approx((pitch, roll))
+    assert g_body[0] > 0  # pitch > 0 is nose down: gravity points forward in the body frame
+    # the same rotation as a quaternion (w, x, y, z): q = q_y(pitch) * q_x(roll)
+    qy = np.array([np.cos(pitch / 2), 0, np.sin(pitch / 2), 0])
+    qx = np.array([np.cos(roll / 2), np.sin(roll / 2), 0, 0])
+    w1, x1, y1, z1 = qy
+    w2, x2, y2, z2 = qx
+    quat = [
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+    ]
+    assert m.pitch_roll_from_quat(quat) == pytest.approx((pitch, roll))
+
+
+def test_trunk_state_stats_in_degrees():
+    stats = m.trunk_state_stats(
+        vel_x=np.array([0.2, 0.3]), height=np.array([0.31, 0.33]), pitch=np.radians([1.0, 3.0]), roll=np.zeros(2)
+    )
+    assert set(stats) == set(m.TRUNK_TABLE_ROWS)
+    assert stats["velocity_mean"] == pytest.approx(0.25)
+    assert stats["height_std"] == pytest.approx(0.01)
+    assert stats["pitch_mean"] == pytest.approx(2.0)
+    assert stats["pitch_std"] == pytest.approx(1.0)
+    assert math.isnan(m.trunk_state_stats(None, [0.3], [0.0], [0.0])["velocity_mean"])
+
+
+def test_trunk_table_layout_matches_paper():
+    assert m.TRUNK_TABLE_COLUMNS == ("varying", 0.25, 0.5, 0.75, 1.0)
+    assert list(m.PAPER_TRUNK_TABLE) == list(m.TRUNK_TABLE_ROWS)
+    assert all(len(v) == 5 for v in m.PAPER_TRUNK_TABLE.values())
+    assert m.PAPER_TRUNK_TABLE["velocity_mean"][4] == 0.874
+    assert m.PAPER_TRUNK_TABLE["pitch_std"][3] == 7.082
+    stats = m.trunk_state_stats(np.full(3, 0.48), np.full(3, 0.3), np.zeros(3), np.zeros(3))
+    table = m.trunk_state_table({"0.5": stats, "varying": m.trunk_state_stats(None, [0.3], [0.0], [0.0])})
+    assert list(table) == list(m.TRUNK_TABLE_ROWS)
+    assert table["velocity_mean"][2] == pytest.approx(0.48)
+    assert math.isnan(table["velocity_mean"][0]) and math.isnan(table["height_mean"][1])
+    with pytest.raises(ValueError, match="not one of"):
+        m.trunk_state_table({0.3: stats})
+
+
+# ---- protocol ------------------------------------------------------------------------
+def test_survival_rate():
+    terminated = np.zeros((10, 4), bool)
+    terminated[3, 1] = terminated[7, 1] = terminated[9, 2] = True
+    assert m.survival_rate(terminated) == 0.5
+
+
+def test_ramp_command_profile():
+    t = np.array([-1.0, 0.0, 1.0, 2.0, 2.5, 3.0, 3.5])
+    np.testing.assert_allclose(m.ramp_command(t, ramp_s=2.0, hold_s=1.0, v_max=1.0), [0, 0, 0.5, 1, 1, 1, 0])
+
+
+def test_mean_std_over_repeats():
+    mean, std = m.mean_std_over_repeats([[0.0, 1.0], [2.0, 1.0]])
+    np.testing.assert_allclose(mean, [1.0, 1.0])
+    np.testing.assert_allclose(std, [1.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: m.gait_frequency(np.ones((10, 3), bool), DT),
+        lambda: m.duty_factor(np.ones((10, 4))),
+        lambda: m.foot_clearance(np.zeros((9, 4)), np.ones((10, 4), bool)),
+        lambda: m.step_length(np.zeros((10, 4)), np.ones((10, 4), bool)),
+        lambda: m.pitch_roll_from_gravity(np.zeros((5, 2))),
+        lambda: m.mean_std_over_repeats(np.zeros(5)),
+        lambda: m.survival_rate(np.zeros((5, 2))),
+        lambda: m.ramp_command([0.0], ramp_s=0.0),
+    ],
+)
+def test_bad_inputs_raise_value_error(call):
+    with pytest.raises(ValueError):
+        call()

@@ -1,0 +1,145 @@
+"""GaitPlanner TensorDictModule: keys, primer, partial resets in a Collector, shipped weights (SYNLOCO Sec. III)."""
+
+import pytest
+import torch
+from tensordict import TensorDict
+from tensordict.nn import TensorDictModule, TensorDictSequential
+from torchrl.collectors import Collector
+from torchrl.data import Composite, Unbounded
+from torchrl.envs import Compose, EnvBase, InitTracker, TransformedEnv
+from torchrl.envs.utils import check_env_specs
+
+from synloco.keys import CPG_SIGNAL, CPG_STATE, IS_INIT, Q_CPG
+from synloco.modules import kinematics
+from synloco.modules.checkpoint import DEFAULT_WEIGHTS, load_meta
+from synloco.modules.cpg_config import CPGConfig
+from synloco.modules.planner import GaitPlanner, load_default_planner
+from synloco.motion.gait_stats import ADJACENT_PAIRS, DIAGONAL_PAIRS, height_correlations
+
+
+class CountdownEnv(EnvBase):
+    """N robots whose episodes end after fixed, different numbers of steps; observes the step count."""
+
+    def __init__(self, lengths):
+        super().__init__(batch_size=torch.Size([len(lengths)]))
+        n = len(lengths)
+        self.lengths = torch.tensor(lengths)
+        self.count = torch.zeros(n, dtype=torch.long)
+        self.observation_spec = Composite(steps=Unbounded((n, 1)), shape=(n,))
+        self.action_spec = Unbounded((n, 12))
+        self.reward_spec = Unbounded((n, 1))
+
+    def _reset(self, tensordict):
+        if tensordict is not None and "_reset" in tensordict.keys():
+            self.count[tensordict["_reset"].reshape(self.batch_size)] = 0
+        else:
+            self.count.zero_()
+        return TensorDict({"steps": self.count[:, None].float()}, self.batch_size)
+
+    def _step(self, tensordict):
+        self.count += 1
+        done = (self.count >= self.lengths)[:, None]
+        return TensorDict(
+            {"steps": self.count[:, None].float(), "reward": torch.zeros(*self.batch_size, 1), "done": done, "terminated": done},
+            self.batch_size,
+        )
+
+    def _set_seed(self, seed):
+        return seed
+
+
+def _env(planner, lengths):
+    return TransformedEnv(CountdownEnv(lengths), Compose(InitTracker(), planner.make_tensordict_primer()))
+
+
+def _states_from_phase0(planner, steps):
+    o, out = planner.init_state.clone(), []
+    with torch.no_grad():
+        for _ in range(steps):
+            out.append(o)
+            o = planner.network.step(o)
+    return torch.stack(out)
+
+
+def test_primer_declares_cpg_state_and_env_specs_check():
+    planner = GaitPlanner.from_config(CPGConfig())
+    env = _env(planner, [3, 4])
+    assert env.observation_spec[CPG_STATE].shape == (2, 2)
+    check_env_specs(env)
+
+
+def test_planner_restarts_at_phase_zero_per_env_under_partial_resets_in_a_collector():
+    lengths = [5, 8, 13]
+    planner = load_default_planner()
+    policy = TensorDictSequential(planner, TensorDictModule(lambda q: q, in_keys=[Q_CPG], out_keys=["action"]))
+    steps = 40
+    collector = Collector(_env(planner, lengths), policy, frames_per_batch=len(lengths) * steps, total_frames=len(lengths) * steps)
+    batch = next(iter(collector))
+    collector.shutdown()
+
+    expected = _states_from_phase0(planner, max(lengths))
+    with torch.no_grad():
+        expected_q = planner.network(expected)
+    for i, length in enumerate(lengths):
+        k = batch["steps"][i, :, 0].long()  # steps since this env's own reset
+        assert (k == torch.arange(steps) % length).all()
+        assert (batch[IS_INIT][i, :, 0] == (k == 0)).all()  # restarts only where that env was reset
+        torch.testing.assert_close(batch[CPG_SIGNAL][i], expected[k], rtol=0, atol=0)
+        torch.testing.assert_close(batch[Q_CPG][i], expected_q[k], rtol=0, atol=0)
+        torch.testing.assert_close(batch["next", CPG_STATE][i, :-1][k[1:] != 0], batch[CPG_STATE][i, 1:][k[1:] != 0])
+
+
+def test_planner_works_without_next_and_on_any_batch_shape():
+    planner = load_default_planner()
+    td = TensorDict({CPG_STATE: torch.zeros(4, 7, 2), IS_INIT: torch.ones(4, 7, 1, dtype=torch.bool)}, [4, 7])
+    out = planner(td)
+    assert out[Q_CPG].shape == (4, 7, 12)
+    assert torch.equal(out[CPG_SIGNAL], planner.init_state.expand(4, 7, 2))
+    torch.testing.assert_close(out["next", CPG_STATE], planner.network.step(out[CPG_SIGNAL]))
+
+
+def test_missing_keys_name_the_transform_to_add():
+    planner = GaitPlanner.from_config(CPGConfig())
+    with pytest.raises(KeyError, match="InitTracker"):
+        planner(TensorDict({CPG_STATE: torch.zeros(3, 2)}, [3]))
+    with pytest.raises(KeyError, match="make_tensordict_primer"):
+        planner(TensorDict({IS_INIT: torch.ones(3, 1, dtype=torch.bool)}, [3]))
+
+
+def test_shipped_weights_load_frozen_and_stay_in_joint_ranges():
+    meta = load_meta()
+    assert max(meta["val_rmse_cm"].values()) < 1.5
+    planner = load_default_planner()
+    assert not any(p.requires_grad for p in planner.parameters())
+    states = _states_from_phase0(planner, round(planner.network.steps_per_cycle))
+    with torch.no_grad():
+        q = planner.network(states)
+    lower, upper = kinematics.joint_limits()
+    assert ((q >= lower) & (q <= upper)).all()
+    assert torch.load(DEFAULT_WEIGHTS, weights_only=True)["cpg"] == CPGConfig().to_dict()
+
+
+def test_shipped_planner_keeps_the_trot():
+    """Diagonal feet (FR+RL, FL+RR) rise together: their heights correlate more than adjacent feet's."""
+    planner = load_default_planner()
+    states = _states_from_phase0(planner, 10 * round(planner.network.steps_per_cycle))
+    with torch.no_grad():
+        heights = kinematics.foot_positions(planner.network(states))[..., 2]
+    corr = height_correlations(heights)
+    diagonal = [corr[f"{a}-{b}"] for a, b in DIAGONAL_PAIRS]
+    adjacent = [corr[f"{a}-{b}"] for a, b in ADJACENT_PAIRS]
+    assert min(diagonal) > 0.3 and min(diagonal) > max(adjacent)
+
+
+def test_shipped_weights_transfer_to_another_frequency():
+    """Motor weights are per phase: at the clip's 1.875 Hz the feet follow the same path."""
+    base = load_default_planner().network
+    fast = load_default_planner(CPGConfig(frequency_hz=1.875)).network
+    phases = torch.linspace(0, 1, 200)
+    with torch.no_grad():
+        feet_base = kinematics.foot_positions(base(base.cycle_states(phases)))
+        feet_fast = kinematics.foot_positions(fast(fast.cycle_states(phases)))
+    assert fast.period_s == pytest.approx(1 / 1.875, rel=1e-4)
+    assert (feet_fast - feet_base).norm(dim=-1).max() < 0.005  # [m]
+    with pytest.raises(ValueError, match="num_rbf=20"):
+        load_default_planner(CPGConfig(num_rbf=10))
