@@ -10,7 +10,7 @@ defaults:
   - curriculum: impulse
   - logger: wandb_offline
   - _self_
-  - experiment: null
+# experiments are added on the command line: +experiment=NAME (conf/experiment/)
 
 name: synloco
 seed: 0

@@ -33,7 +33,7 @@ from synloco.modules.checkpoint import save_planner
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.cpg_network import CPGNetwork
 from synloco.motion.data import DEFAULT_CLIP, data_dir
-from synloco.motion.demonstration import DEFAULT_HARMONICS, FootDemonstration, load_demonstration
+from synloco.motion.demonstration import DEFAULT_HARMONICS, load_demonstration
 from synloco.motion.gait_stats import LEGS, height_correlations
 from synloco.motion.plots import plot_foot_paths, plot_joint_angles
 from synloco.motion.retarget import DEFAULT_LEG_SCALE, RetargetConfig

@@ -84,7 +84,6 @@ class LoggerConfig:
 
 @dataclass
 class TrainConfig:
-    experiment: Optional[str] = None
     name: str = "synloco"  # experiment name, part of the run name
     seed: int = 0
     resume: Optional[str] = None  # checkpoint to continue from

@@ -13,10 +13,17 @@ from __future__ import annotations
 import torch
 
 # chassis -> hip joint origins (URDF coordinates) [m]
-HIP_ORIGINS = ((-0.0817145, 0.0, 0.242889), (0.0817145, 0.0, 0.242889), (-0.0817145, 0.0, -0.194401), (0.0817145, 0.0, -0.194401))
+HIP_ORIGINS = (
+    (-0.0817145, 0.0, 0.242889),
+    (0.0817145, 0.0, 0.242889),
+    (-0.0817145, 0.0, -0.194401),
+    (0.0817145, 0.0, -0.194401),
+)
 HIP_AXIS_SIGN = (-1.0, 1.0, -1.0, 1.0)  # hip axes (0, 0, -+1): right legs -z_u, left +z_u
-UPPER_ORIGINS = ((-0.053565, 0.0, 0.0), (0.055855, 0.0, 0.0), (-0.053565, 0.0, 0.0), (0.055855, 0.0, 0.0))  # hip -> upper leg [m]
-LOWER_ORIGINS = ((0.02069, -0.20833, -0.1422), (-0.02069, -0.20833, -0.1422), (0.02069, -0.20833, -0.1422), (-0.02069, -0.20833, -0.1422))  # upper -> lower leg [m]
+UPPER_RIGHT, UPPER_LEFT = (-0.053565, 0.0, 0.0), (0.055855, 0.0, 0.0)  # hip -> upper leg [m]
+UPPER_ORIGINS = (UPPER_RIGHT, UPPER_LEFT, UPPER_RIGHT, UPPER_LEFT)
+LOWER_RIGHT, LOWER_LEFT = (0.02069, -0.20833, -0.1422), (-0.02069, -0.20833, -0.1422)  # upper -> lower leg [m]
+LOWER_ORIGINS = (LOWER_RIGHT, LOWER_LEFT, LOWER_RIGHT, LOWER_LEFT)
 TOE_OFFSET = (0.0, -0.25, -0.022)  # lower leg -> toe (fixed) [m]
 CHASSIS_COM = (0.0, 0.03, 0.043794)  # chassis inertial origin (URDF coordinates) [m]
 INIT_ROT_XYZW = (0.5, 0.5, 0.5, 0.5)  # URDF base rotation included in the clip quaternions
@@ -48,13 +55,15 @@ def quat_xyzw_to_matrix(q: torch.Tensor) -> torch.Tensor:
 def _rot_x(angle: torch.Tensor) -> torch.Tensor:
     c, s = torch.cos(angle), torch.sin(angle)
     one, zero = torch.ones_like(angle), torch.zeros_like(angle)
-    return torch.stack((torch.stack((one, zero, zero), -1), torch.stack((zero, c, -s), -1), torch.stack((zero, s, c), -1)), -2)
+    rows = (torch.stack((one, zero, zero), -1), torch.stack((zero, c, -s), -1), torch.stack((zero, s, c), -1))
+    return torch.stack(rows, -2)
 
 
 def _rot_z(angle: torch.Tensor) -> torch.Tensor:
     c, s = torch.cos(angle), torch.sin(angle)
     one, zero = torch.ones_like(angle), torch.zeros_like(angle)
-    return torch.stack((torch.stack((c, -s, zero), -1), torch.stack((s, c, zero), -1), torch.stack((zero, zero, one), -1)), -2)
+    rows = (torch.stack((c, -s, zero), -1), torch.stack((s, c, zero), -1), torch.stack((zero, zero, one), -1))
+    return torch.stack(rows, -2)
 
 
 def abduction_rotation(joints: torch.Tensor) -> torch.Tensor:

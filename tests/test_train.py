@@ -1,0 +1,160 @@
+"""Training: every experiment composes and trains a few iterations; resume is exact."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from torchrl.envs.utils import check_env_specs
+
+import synloco.train as T
+from synloco.checkpoint import CheckpointError
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+EXPERIMENTS = sorted(p.stem for p in Path(CONF, "experiment").glob("*.yaml"))
+TINY = ["algo.num_envs=8", "algo.steps_per_env=8", "algo.num_minibatches=2", "algo.epochs=1",
+        "algo.iterations=2", "logger.mode=disabled", "logger.progress=false", "torch_threads=1",
+        "env.nthread=1", "checkpoint_every=0"]
+
+
+def _cfg(*overrides):
+    with initialize_config_dir(config_dir=CONF, version_base=None):
+        return compose("config", overrides=list(overrides))
+
+
+def test_experiment_registry_is_complete():
+    assert {"synloco", "ablation_no_cpg", "ablation_no_bc"} <= set(EXPERIMENTS)
+
+
+@pytest.mark.parametrize("experiment", EXPERIMENTS)
+def test_experiment_composes_instantiates_and_trains(experiment, tmp_path):
+    cfg = _cfg(f"+experiment={experiment}", *TINY, f"run_dir={tmp_path}")
+    assert cfg.name == experiment
+    planner = T.make_planner(cfg)
+    assert (planner is None) == (experiment == "ablation_no_cpg")
+    check_env_specs(T.make_env(cfg, planner, num_envs=2))
+    summary = T.train(cfg)
+    hist = summary["history"]
+    assert len(hist) == 2 and summary["frames"] == 2 * 8 * 8
+    for name in OmegaConf.to_container(cfg.reward.terms):
+        assert f"reward/{name}" in hist[-1]
+    for key in ("train/lr", "train/kl", "train/loss_objective", "time/collect_fps", "train/lin_vel_error"):
+        assert torch.isfinite(torch.tensor(hist[-1][key])), key
+    assert (tmp_path / "checkpoint_last.pt").is_file() and (tmp_path / "config.yaml").is_file()
+    assert len((tmp_path / "metrics.jsonl").read_text().splitlines()) == 2
+
+
+def test_no_cpg_observation_is_smaller():
+    from synloco.modules.policy import POLICY_INPUT, make_actor_critic
+
+    sizes = {}
+    for exp in ("synloco", "ablation_no_cpg"):
+        cfg = _cfg(f"+experiment={exp}", *TINY)
+        planner = T.make_planner(cfg)
+        env = T.make_env(cfg, planner, num_envs=2)
+        policy, actor, critic = make_actor_critic(env, OmegaConf.to_object(cfg.policy), planner)
+        td = policy(env.reset())
+        sizes[exp] = td[POLICY_INPUT].shape[-1]
+        assert td["action"].shape == (2, 12)
+    assert sizes == {"synloco": 49 + 2 + 12, "ablation_no_cpg": 49}
+
+
+def test_untrained_planner_plays_the_default_pose():
+    from synloco.envs.go1_model import DEFAULT_JOINT_POS
+
+    planner = T.make_planner(_cfg("+experiment=ablation_no_bc"))
+    states = planner.network.cycle_states(torch.linspace(0, 1, 50))
+    q = planner.network(states)
+    assert (q - torch.as_tensor(DEFAULT_JOINT_POS, dtype=torch.float32)).abs().max() < 0.02
+
+
+def test_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path):
+    full = T.train(_cfg(*TINY, "algo.iterations=4", f"run_dir={tmp_path / 'full'}"))["history"]
+    T.train(_cfg(*TINY, "algo.iterations=2", f"run_dir={tmp_path / 'a'}"))
+    rest = T.train(_cfg(*TINY, "algo.iterations=4", f"run_dir={tmp_path / 'b'}",
+                        f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}"))["history"]
+    assert [h["train/iteration"] for h in rest] == [3, 4]
+    for a, b in zip(full[2:], rest):
+        for key in a:
+            if not key.startswith("time/"):
+                assert a[key] == b[key] or (a[key] != a[key] and b[key] != b[key]), key
+
+
+def test_adaptive_lr_rule():
+    algo = OmegaConf.create({"desired_kl": 0.01, "lr_min": 1e-5, "lr_max": 1e-2})
+    assert T.adapt_lr(1e-3, 0.03, algo) == pytest.approx(1e-3 / 1.5)
+    assert T.adapt_lr(1e-3, 0.004, algo) == pytest.approx(1.5e-3)
+    assert T.adapt_lr(1e-3, 0.01, algo) == 1e-3
+    assert T.adapt_lr(1e-5, 1.0, algo) == 1e-5 and T.adapt_lr(1e-2, 0.0, algo) == 1e-2
+
+
+def test_gaussian_kl_matches_torch():
+    d = torch.distributions
+    l0, s0, l1, s1 = torch.randn(5, 12), torch.rand(5, 12) + 0.1, torch.randn(5, 12), torch.rand(5, 12) + 0.1
+    ref = d.kl_divergence(d.Normal(l0, s0), d.Normal(l1, s1)).sum(-1)
+    torch.testing.assert_close(T.gaussian_kl(l0, s0, l1, s1), ref)
+
+
+def test_curriculum_promotes_only_above_threshold():
+    cfg = OmegaConf.create({"enabled": True, "threshold": 0.7, "interval_factor": 0.5, "vel_step": 0.5,
+                            "min_interval_s": 5.0, "max_vel": 2.5})
+    c = T.ImpulseCurriculum(15.0, 1.8)
+    assert not c.update(0.69, cfg) and (c.interval_s, c.max_vel) == (15.0, 1.8)
+    assert c.update(0.71, cfg) and (c.interval_s, c.max_vel, c.level) == (7.5, 2.3, 1)
+    assert c.update(0.9, cfg) and (c.interval_s, c.max_vel) == (5.0, 2.5)
+    assert not c.update(0.9, cfg)
+
+
+@pytest.mark.parametrize("overrides,match", [
+    (["+experiment=nope"], "ablation_no_cpg"),
+    (["algo.num_envs=abc"], "num_envs"),
+    (["algo.num_env=3"], "num_env"),
+])
+def test_bad_overrides_fail_at_composition(overrides, match):
+    with pytest.raises(Exception, match=match):
+        _cfg(*overrides)
+
+
+def test_unknown_reward_term_fails_fast(tmp_path):
+    cfg = _cfg(*TINY, "+reward.terms.tracking_lin_vell=1.0", f"run_dir={tmp_path}")
+    with pytest.raises(ValueError, match="tracking_lin_vell.*tracking_lin_vel"):
+        T.train(cfg)
+
+
+def test_bad_checkpoints_get_clear_errors(tmp_path):
+    cfg = _cfg(*TINY, f"run_dir={tmp_path / 'run'}")
+    with pytest.raises(CheckpointError, match="does not exist"):
+        T.train(_cfg(*TINY, f"resume={tmp_path / 'missing.pt'}"))
+    corrupt = tmp_path / "corrupt.pt"
+    corrupt.write_bytes(b"not a checkpoint")
+    with pytest.raises(CheckpointError, match="corrupt"):
+        T.train(_cfg(*TINY, f"resume={corrupt}"))
+    T.train(cfg)
+    last = tmp_path / "run" / "checkpoint_last.pt"
+    with pytest.raises(CheckpointError, match="experiment 'synloco'"):
+        T.train(_cfg("+experiment=ablation_no_cpg", *TINY, "algo.iterations=4", f"resume={last}"))
+    with pytest.raises(CheckpointError, match="8 envs"):
+        T.train(_cfg(*TINY, "algo.num_envs=4", "algo.iterations=4", f"resume={last}"))
+    with pytest.raises(CheckpointError, match="shape"):
+        T.train(_cfg(*TINY, "algo.iterations=4", "policy.planner_signal=[oscillator]", f"resume={last}"))
+
+
+def test_wandb_offline_run_writes_its_files(tmp_path):
+    cfg = _cfg(*TINY, "algo.iterations=1", "logger.mode=offline", f"run_dir={tmp_path}")
+    T.train(cfg)
+    assert list((tmp_path / "wandb").glob("offline-run-*")), "no offline wandb run written"
+
+
+def test_hydra_multirun_from_the_command_line(tmp_path):
+    cmd = [sys.executable, "-m", "synloco.train", "-m", "seed=0,1", "+experiment=synloco,ablation_no_cpg",
+           *TINY, "algo.iterations=1", f"hydra.sweep.dir={tmp_path}"]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    runs = sorted(p.name for p in tmp_path.iterdir() if p.is_dir())
+    assert runs == ["ablation_no_cpg__0", "ablation_no_cpg__1", "synloco__0", "synloco__1"], runs
+    for r in runs:
+        assert json.loads((tmp_path / r / "metrics.jsonl").read_text().splitlines()[-1])["train/iteration"] == 1
