@@ -53,44 +53,48 @@ def rss_mb() -> float:
     return float("nan")
 
 
-def bench_raw(model_cfg, n, threads, steps) -> float:
-    backend = BatchBackend(build_scene(model_cfg), n, nthread=threads)
-    backend.qpos[:, 2] = 0.3
-    backend.forward(np.arange(n))
-    for s in range(10):
-        backend.ctrl[:] = trot_targets(s, n)
-        backend.step(4)
-    t = time.perf_counter()
-    for s in range(steps):
-        backend.ctrl[:] = trot_targets(s, n)
-        backend.step(4)
-    return n * steps / (time.perf_counter() - t)
+class RawRunner:
+    """(a): the trot targets written straight into ``ctrl`` of a bare ``mujoco.batch``."""
+
+    def __init__(self, model_cfg, n, threads):
+        self.n, self.s = n, 0
+        self.backend = BatchBackend(build_scene(model_cfg), n, nthread=threads)
+        self.backend.qpos[:, 2] = 0.3
+        self.backend.forward(np.arange(n))
+        self.run(10)
+
+    def run(self, steps) -> float:
+        t = time.perf_counter()
+        for _ in range(steps):
+            self.backend.ctrl[:] = trot_targets(self.s, self.n)
+            self.backend.step(4)
+            self.s += 1
+        return self.n * steps / (time.perf_counter() - t)
 
 
-def bench_env(model_cfg, n, threads, steps) -> tuple[float, float, float]:
-    before = rss_mb()
-    env = Go1Env(num_envs=n, model=model_cfg, task=TaskConfig(), nthread=threads, seed=0)
-    td = env.reset()
-    mem = (rss_mb() - before) / n
-    gen = torch.Generator().manual_seed(0)
+class EnvRunner:
+    """(b): the env, the trot baseline through the residual hook plus random actions."""
 
-    def one(s, td):
-        td.set("q_cpg", torch.as_tensor(trot_targets(s, n), dtype=torch.float32))
-        td.set("action", 0.2 * torch.randn(n, 12, generator=gen))
-        td = env.step(td)["next"]
-        if td["done"].any():
-            td = env.reset(td.set("_reset", td["done"]))
-        return td
+    def __init__(self, model_cfg, n, threads):
+        before = rss_mb()
+        self.env = Go1Env(num_envs=n, model=model_cfg, task=TaskConfig(), nthread=threads, seed=0)
+        self.td = self.env.reset()
+        self.mem_per_robot = (rss_mb() - before) / n
+        self.n, self.s, self.gen = n, 0, torch.Generator().manual_seed(0)
+        self.run(10)
 
-    for s in range(10):
-        td = one(s, td)
-    t = time.perf_counter()
-    falls = 0
-    for s in range(steps):
-        td = one(s, td)
-        falls += int(td["terminated"].sum()) if "terminated" in td.keys() else 0
-    rate = n * steps / (time.perf_counter() - t)
-    return rate, mem, env.num_unstable
+    def run(self, steps) -> float:
+        env, n, td = self.env, self.n, self.td
+        t = time.perf_counter()
+        for _ in range(steps):
+            td.set("q_cpg", torch.as_tensor(trot_targets(self.s, n), dtype=torch.float32))
+            td.set("action", 0.2 * torch.randn(n, 12, generator=self.gen))
+            td = env.step(td)["next"]
+            if td["done"].any():
+                td = env.reset(td.set("_reset", td["done"]))
+            self.s += 1
+        self.td = td
+        return n * steps / (time.perf_counter() - t)
 
 
 def bench_dm_serial(model_cfg, n, steps) -> float:
@@ -117,6 +121,7 @@ def main() -> None:
     p.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     p.add_argument("--presets", nargs="+", default=["fast", "menagerie"])
     p.add_argument("--steps", type=int, default=200, help="policy steps per measurement")
+    p.add_argument("--repeats", type=int, default=3, help="interleaved a/b repeats (median)")
     p.add_argument("--dm-steps", type=int, default=20, help="policy steps of the dm-control path")
     p.add_argument("--quick", action="store_true", help="N = 256 on 2 threads only")
     args = p.parse_args()
@@ -130,13 +135,17 @@ def main() -> None:
         dm_rate = {}
         for n in args.n:
             for threads in args.threads:
-                a = bench_raw(cfg, n, threads, args.steps)
-                b, mem, unstable = bench_env(cfg, n, threads, args.steps)
+                raw, env = RawRunner(cfg, n, threads), EnvRunner(cfg, n, threads)
+                ra, rb = [], []
+                for _ in range(args.repeats):  # interleaved: the machine's drift hits both
+                    ra.append(raw.run(args.steps))
+                    rb.append(env.run(args.steps))
+                a, b = float(np.median(ra)), float(np.median(rb))
                 if n not in dm_rate:
                     dm_rate[n] = bench_dm_serial(cfg, min(n, 256), args.dm_steps)
                 c = dm_rate[n]
                 print(f"{preset:<10}{n:>6}{threads:>4}{a:>10.0f}{b:>10.0f}{c:>9.0f}{b / a:>7.2f}"
-                      f"{b / c:>7.1f}{mem:>10.3f}{unstable:>8d}", flush=True)
+                      f"{b / c:>7.1f}{env.mem_per_robot:>10.3f}{env.env.num_unstable:>8d}", flush=True)
     print("env-steps/s; (c) is serial, so it is measured on min(N, 256) envs")
 
 

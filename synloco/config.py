@@ -113,3 +113,31 @@ def validate(cfg) -> None:
         raise ValueError(f"Unknown logger.mode {cfg.logger.mode!r}; valid choices: ['online', 'offline', 'disabled']")
     if cfg.reward is None or "terms" not in cfg.reward:
         raise ValueError("reward config has no 'terms'; pick one of conf/reward/*.yaml, e.g. reward=synloco")
+
+
+def model_config(node) -> ModelConfig:
+    """A ``ModelConfig`` from a config node or dict (structured or plain YAML)."""
+    from omegaconf import OmegaConf
+
+    from synloco.envs.go1_model import PayloadConfig
+
+    values = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else dict(node)
+    values["payloads"] = tuple(p if isinstance(p, PayloadConfig) else PayloadConfig(**p)
+                               for p in values.get("payloads", ()))
+    return ModelConfig(**values)
+
+
+def task_config(node) -> TaskConfig:
+    """A ``TaskConfig`` from a config node or dict (structured or plain YAML)."""
+    from omegaconf import OmegaConf
+
+    values = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else dict(node)
+    return TaskConfig(**values)
+
+
+def policy_config(node) -> PolicyConfig:
+    """A ``PolicyConfig`` from a config node or dict."""
+    from omegaconf import OmegaConf
+
+    values = OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else dict(node)
+    return PolicyConfig(**values)

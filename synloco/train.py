@@ -27,7 +27,7 @@ from torchrl.objectives.value import GAE
 
 from synloco import keys as K
 from synloco.checkpoint import CheckpointError, check_compatible, load_checkpoint, save_checkpoint
-from synloco.config import register_configs, validate
+from synloco.config import model_config, policy_config, register_configs, task_config, validate
 from synloco.envs.batched import Go1Env
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.planner import GaitPlanner, load_planner
@@ -65,8 +65,8 @@ def fit_default_pose(planner: GaitPlanner) -> None:
 def make_env(cfg: DictConfig, planner: GaitPlanner | None, num_envs: int | None = None,
              seed: int | None = None) -> TransformedEnv:
     """The batched Go1 env with InitTracker, the planner's primer and the reward stack."""
-    base = Go1Env(num_envs=num_envs or cfg.algo.num_envs, model=OmegaConf.to_object(cfg.env.model),
-                  task=OmegaConf.to_object(cfg.env.task), nthread=cfg.env.nthread,
+    base = Go1Env(num_envs=num_envs or cfg.algo.num_envs, model=model_config(cfg.env.model),
+                  task=task_config(cfg.env.task), nthread=cfg.env.nthread,
                   seed=cfg.seed if seed is None else seed, action_clip=cfg.env.action_clip)
     reward = OmegaConf.to_container(cfg.reward, resolve=True)
     reward = {k: v for k, v in reward.items() if not k.startswith("_")}
@@ -157,7 +157,7 @@ def train(cfg: DictConfig) -> dict:
 
     planner = make_planner(cfg)
     env = make_env(cfg, planner)
-    policy, actor, critic = make_actor_critic(env, cfg.policy, planner)
+    policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
     loss_module = ClipPPOLoss(actor, critic, clip_epsilon=algo.clip_epsilon,
                               entropy_coeff=algo.entropy_coef, critic_coeff=algo.value_coef,
                               loss_critic_type="l2", normalize_advantage=True)

@@ -13,6 +13,7 @@ from torchrl.envs.utils import check_env_specs
 
 import synloco.train as T
 from synloco.checkpoint import CheckpointError
+from synloco.config import policy_config
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 EXPERIMENTS = sorted(p.stem for p in Path(CONF, "experiment").glob("*.yaml"))
@@ -56,7 +57,7 @@ def test_no_cpg_observation_is_smaller():
         cfg = _cfg(f"+experiment={exp}", *TINY)
         planner = T.make_planner(cfg)
         env = T.make_env(cfg, planner, num_envs=2)
-        policy, actor, critic = make_actor_critic(env, OmegaConf.to_object(cfg.policy), planner)
+        policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
         td = policy(env.reset())
         sizes[exp] = td[POLICY_INPUT].shape[-1]
         assert td["action"].shape == (2, 12)

@@ -57,13 +57,26 @@ def observation_composite(batch: tuple[int, ...]) -> Composite:
     return Composite(specs, shape=batch)
 
 
+_FLOAT_KEYS = [k for k, (_, d) in FEATURE_SPECS.items() if d == torch.float32 and k != K.FOOT_POS_DES_B]
+_BOOL_KEYS = [k for k, (_, d) in FEATURE_SPECS.items() if d == torch.bool]
+
+
 def features_to_tensors(task: Go1Task, obs: np.ndarray) -> dict[str, torch.Tensor]:
-    """Task arrays -> the env's output tensors (float32 / bool), FK of the baseline added."""
-    out = {K.OBSERVATION: torch.as_tensor(obs, dtype=torch.float32)}
-    for key, (_, dtype) in FEATURE_SPECS.items():
-        if key == K.FOOT_POS_DES_B:
-            continue
-        out[key] = torch.as_tensor(task.features[key]).to(dtype)
+    """Task arrays -> the env's output tensors (float32 / bool), FK of the baseline added.
+
+    All float outputs are packed into one array and cast once (one pass instead of
+    one per key: this is most of the env's own cost per step).
+    """
+    n, f = obs.shape[0], task.features
+    parts = [obs] + [f[k].reshape(n, -1) for k in _FLOAT_KEYS]
+    packed = torch.from_numpy(np.concatenate(parts, axis=1, dtype=np.float32))
+    sizes = [p.shape[1] for p in parts]
+    out = {}
+    for key, chunk in zip([K.OBSERVATION] + _FLOAT_KEYS, packed.split(sizes, dim=1)):
+        shape = (OBS_DIM,) if key == K.OBSERVATION else FEATURE_SPECS[key][0]
+        out[key] = chunk.reshape(n, *shape)
+    for key in _BOOL_KEYS:
+        out[key] = torch.from_numpy(np.ascontiguousarray(f[key], dtype=bool).reshape(n, *FEATURE_SPECS[key][0]))
     with torch.no_grad():
         out[K.FOOT_POS_DES_B] = foot_positions(out[K.JOINT_BASE])
     return out
@@ -115,6 +128,25 @@ class Go1Env(EnvBase):
     def control_dt(self) -> float:
         """Policy step [s]."""
         return self.task.dt
+
+    def set_commands(self, commands, tensordict: TensorDictBase | None = None) -> None:
+        """Impose (N, 3) commands (v*_x, v*_y, w*_z) now, e.g. for an evaluation protocol.
+
+        Also rewrites the command part of ``tensordict``'s ``"observation"`` and
+        ``"commands"`` (the env's latest output), so the next action already sees
+        them. Set ``task.command_resample_s`` large to stop the task resampling.
+        """
+        cmd = np.asarray(commands, dtype=np.float64).reshape(self.batch_size[0], 3)
+        task = self.task
+        task.commands[:] = cmd
+        task.features[K.COMMANDS] = cmd.copy()
+        c = task.cfg
+        self._obs[:, 0:3] = cmd * np.array([c.scale_lin_cmd, c.scale_lin_cmd, c.scale_ang])
+        if tensordict is not None:
+            tensordict.set(K.COMMANDS, torch.as_tensor(cmd, dtype=torch.float32))
+            obs = tensordict.get(K.OBSERVATION).clone()
+            obs[:, 0:3] = torch.as_tensor(self._obs[:, 0:3], dtype=torch.float32)
+            tensordict.set(K.OBSERVATION, obs)
 
     def get_sim_state(self) -> dict:
         """Physics, task and observation state of every robot (numpy), for exact resume."""

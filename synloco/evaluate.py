@@ -1,0 +1,708 @@
+"""The paper's experiments in simulation: ``python -m synloco.evaluate checkpoint=PATH``.
+
+SYNLOCO Sec. V (SPEC Sec. 7) measured on the real Go1; this module runs the
+same protocols on a trained policy, in MuJoCo, on flat ground under the
+training randomisation (trunk mass, foot friction, sensor noise; no pushes)
+unless a protocol says otherwise:
+
+- ``ramp``: forward command 0 -> 1 m/s over ``ramp`` s, then 1 m/s for
+  ``hold`` s; ``repeats`` robots, one repeat each (mean +- std over time);
+- ``fixed``: forward commands 0.25, 0.5, 0.75, 1.0 m/s (v_y = w_z = 0) for
+  ``fixed`` s, the first ``discard`` s dropped: trunk states (the paper's
+  table), gait (frequency, diagonal/adjacent relations, duty factor, class),
+  feet (clearance, step length, stance slip, XZ and 3D trajectories);
+- ``robustness``: 11 kg payload at 0.8 m/s, 10 deg uphill and downhill, soft
+  ground, a foot-friction sweep (randomisation off so the friction holds),
+  pushes, and the ``menagerie`` contact preset (sim-to-sim): survival rate,
+  forward tracking error and mean velocity;
+- ``joystick``: smooth time-varying v*_x in [0, 1] m/s and w*_z in [-1, 1] rad/s.
+
+The "varying" column of the trunk table pools the ramp and joystick runs.
+
+Every robot acts deterministically (the actor's mean). Quantities are the
+simulator's truth (the env's keys and the MuJoCo state), never the noisy
+observation. A robot stops counting at its first termination (a fall) and
+counts against the survival rate. The task's own command resampling is
+disabled; each protocol imposes its commands every step with
+:meth:`synloco.envs.batched.Go1Env.set_commands`, after ``settle`` s at zero
+command that let the robot land from its spawn (not recorded).
+
+Outputs in ``out_dir``: PNG plots, ``trunk_states.md/.csv``, ``metrics.json``
+(every number; nan as null) and ``report.md``. ``evaluate(cfg)`` is
+importable; the Hydra entry point at the bottom only wraps it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import warnings
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from synloco import keys as K
+from synloco.eval import metrics as M
+from synloco.eval import plots as P
+from synloco.eval.report import Section, markdown_table, trunk_table_markdown, write_report, write_trunk_table
+
+PROTOCOLS = ("ramp", "fixed", "robustness", "joystick")
+PAYLOAD_11KG = [{"mass": 4.5, "pos": [0.0, 0.0, -0.07]}, {"mass": 6.5, "pos": [0.0, 0.0, 0.07]}]  # Sec. V-B
+
+
+# ---------------------------------------------------------------------------
+# config schema (conf/evaluate.yaml fills it)
+# ---------------------------------------------------------------------------
+@dataclass
+class Durations:
+    """Protocol durations [s] (the paper gives only the 1 s hold)."""
+
+    settle: float = 1.0  # zero command after the spawn, not recorded
+    ramp: float = 5.0  # 0 -> 1 m/s
+    hold: float = 1.0  # then 1 m/s
+    fixed: float = 10.0  # per fixed command
+    discard: float = 2.0  # dropped from the start of fixed / robustness runs
+    robustness: float = 10.0  # per scenario
+    joystick: float = 20.0
+
+
+@dataclass
+class Scenario:
+    """A robustness run: forward command and scene/task overrides."""
+
+    vx: float = 0.5  # forward command [m/s]
+    model: Dict[str, Any] = field(default_factory=dict)  # ModelConfig fields
+    task: Dict[str, Any] = field(default_factory=dict)  # TaskConfig fields
+
+
+@dataclass
+class Joystick:
+    """Smooth driving commands: v*_x = vx_max (1 - cos(2 pi t / vx_period)) / 2, w*_z = wz_max sin(2 pi t / wz_period)."""
+
+    vx_max: float = 1.0  # m/s
+    vx_period_s: float = 10.0
+    wz_max: float = 1.0  # rad/s
+    wz_period_s: float = 7.0
+
+
+@dataclass
+class EvalConfig:
+    checkpoint: Optional[str] = None  # None: the shipped policy (synloco/assets/policy_synloco.pt)
+    out_dir: Optional[str] = None  # None: results/eval/<checkpoint name>
+    protocols: List[str] = field(default_factory=lambda: list(PROTOCOLS))
+    num_robots: int = 8  # robots per fixed command and per robustness scenario
+    repeats: int = 5  # ramp repeats (one robot each)
+    seed: int = 0
+    contact: Optional[str] = None  # contact preset for every run; None: as trained
+    quick: bool = False  # use quick_durations (tests, smoke runs)
+    durations: Durations = field(default_factory=Durations)
+    quick_durations: Durations = field(default_factory=lambda: Durations(
+        settle=0.3, ramp=0.8, hold=0.2, fixed=1.2, discard=0.2, robustness=0.6, joystick=1.0))
+    speeds: List[float] = field(default_factory=lambda: [0.25, 0.5, 0.75, 1.0])  # m/s
+    gait_plot_speed: float = 0.5  # contact diagram and 3D foot path at this speed [m/s]
+    task: Dict[str, Any] = field(default_factory=dict)  # TaskConfig overrides for every run
+    robustness: Dict[str, Scenario] = field(default_factory=dict)
+    friction_sweep: List[float] = field(default_factory=list)  # foot friction coefficients
+    friction_vx: float = 0.5  # m/s
+    joystick: Joystick = field(default_factory=Joystick)
+    plots: bool = True
+    torch_threads: int = 1
+    nthread: int = 1  # MuJoCo batch threads
+
+
+def register_configs() -> None:
+    """Register the schema (``evaluate_schema``) in Hydra's ConfigStore."""
+    from hydra.core.config_store import ConfigStore
+
+    ConfigStore.instance().store(name="evaluate_schema", node=EvalConfig)
+
+
+def validate(cfg) -> None:
+    """Checks the schema cannot express."""
+    bad = [p for p in cfg.protocols if p not in PROTOCOLS]
+    if bad:
+        raise ValueError(f"Unknown protocols {bad}; valid choices: {list(PROTOCOLS)}")
+    for name in ("num_robots", "repeats"):
+        if cfg[name] < 1:
+            raise ValueError(f"{name} must be >= 1, got {cfg[name]!r}")
+    d = durations(cfg)
+    for name, value in dataclasses.asdict(d).items():
+        if not (value >= 0 and math.isfinite(value)):
+            raise ValueError(f"duration {name} must be >= 0 s, got {value!r}")
+    if d.discard >= min(d.fixed, d.robustness):
+        raise ValueError(f"discard ({d.discard} s) must be shorter than the fixed ({d.fixed} s) "
+                         f"and robustness ({d.robustness} s) runs")
+
+
+def durations(cfg) -> Durations:
+    """The durations in use: ``quick_durations`` when ``quick``, else ``durations``."""
+    node = cfg.quick_durations if cfg.quick else cfg.durations
+    return Durations(**OmegaConf.to_container(node, resolve=True)) if OmegaConf.is_config(node) else node
+
+
+def _plain(node) -> Any:
+    return OmegaConf.to_container(node, resolve=True) if OmegaConf.is_config(node) else node
+
+
+# ---------------------------------------------------------------------------
+# rollouts: truth from the simulator, time-major (T, N, ...)
+# ---------------------------------------------------------------------------
+@dataclass
+class Rollout:
+    """What one protocol run recorded after each policy step (t = dt, 2 dt, ...), time-major.
+
+    ``commands`` (T, N, 3) are those the step acted on; ``lin_vel`` / ``ang_vel``
+    (T, N, 3) body frame [m/s, rad/s]; ``height`` (T, N) above the terrain [m];
+    ``pitch`` / ``roll`` (T, N) [rad] of the trunk quaternion; ``contact``
+    (T, N, 4) bool; ``foot_w`` (T, N, 4, 3) world foot positions [m];
+    ``foot_b`` / ``foot_des_b`` (T, N, 4, 3) actual and planner-baseline feet in
+    the body frame [m]; ``alive`` (T, N) False from a robot's first termination on.
+    """
+
+    dt: float
+    commands: np.ndarray
+    lin_vel: np.ndarray
+    ang_vel: np.ndarray
+    height: np.ndarray
+    pitch: np.ndarray
+    roll: np.ndarray
+    contact: np.ndarray
+    foot_w: np.ndarray
+    foot_b: np.ndarray
+    foot_des_b: np.ndarray
+    alive: np.ndarray
+    survived: np.ndarray  # (N,) bool: never terminated, settling included
+
+    @property
+    def t(self) -> np.ndarray:
+        """(T,) time of each sample since the protocol started [s]."""
+        return (np.arange(self.alive.shape[0]) + 1) * self.dt
+
+    def after(self, start_s: float) -> Rollout:
+        """The samples from ``start_s`` [s] on (e.g. dropping the first 2 s)."""
+        k = int(round(start_s / self.dt))
+        series = {f.name: getattr(self, f.name)[k:] for f in dataclasses.fields(self)
+                  if f.name not in ("dt", "survived")}
+        return Rollout(dt=self.dt, survived=self.survived, **series)
+
+    def select(self, robots) -> Rollout:
+        """Robots ``robots`` (indices or a bool mask) only."""
+        series = {f.name: getattr(self, f.name)[:, robots] for f in dataclasses.fields(self)
+                  if f.name not in ("dt", "survived")}
+        return Rollout(dt=self.dt, survived=self.survived[robots], **series)
+
+    def alive_steps(self) -> np.ndarray:
+        """(N,) samples of each robot before its first termination."""
+        return self.alive.sum(0)
+
+
+def _with_nthread(pol, nthread: int):
+    """``pol`` with its env config's MuJoCo thread count replaced (the checkpoint's is for training)."""
+    cfg = pol.cfg.copy()
+    OmegaConf.set_struct(cfg, False)
+    cfg.env.nthread = int(nthread)
+    return dataclasses.replace(pol, cfg=cfg)
+
+
+def make_protocol_env(pol, cfg, num_envs: int, model: dict | None = None, task: dict | None = None):
+    """The eval env: ``cfg.task`` then ``task`` over the training task; ``cfg.contact`` then ``model``."""
+    from synloco.policy_io import make_eval_env
+
+    model_over = {} if cfg.contact is None else {"contact": cfg.contact}
+    model_over.update(_plain(model) or {})
+    task_over = dict(_plain(cfg.task) or {})
+    task_over.update(_plain(task) or {})
+    return make_eval_env(pol, num_envs, model=model_over, task=task_over, seed=int(cfg.seed))
+
+
+def act(pol, td):
+    """The deterministic action (the actor's mean) for the env's latest output ``td``."""
+    from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+    with set_exploration_type(ExplorationType.DETERMINISTIC), torch.no_grad():
+        return pol.policy(td)
+
+
+def run_rollout(pol, env, commands: Callable[[int], np.ndarray], steps: int, settle_steps: int = 0) -> Rollout:
+    """``settle_steps`` at zero command, then ``steps`` steps of ``commands(k)`` (N, 3), recorded.
+
+    Commands are imposed before every step (the task's resampling must be off).
+    """
+    from torchrl.envs.utils import step_mdp
+
+    base = env.base_env
+    n = base.batch_size[0]
+    task, backend = base.task, base.backend
+    rows: dict[str, list] = {k: [] for k in ("commands", "lin_vel", "ang_vel", "height", "quat", "contact",
+                                             "foot_w", "foot_b", "foot_des_b", "alive")}
+    alive = np.ones(n, bool)
+    td = env.reset()
+    for k in range(settle_steps + steps):
+        cmd = np.zeros((n, 3)) if k < settle_steps else np.asarray(commands(k - settle_steps), float)
+        base.set_commands(np.broadcast_to(cmd, (n, 3)).copy(), td)
+        td = env.step(act(pol, td))
+        nxt = td["next"]
+        alive &= ~nxt["terminated"].reshape(n).numpy()
+        if k >= settle_steps:
+            rows["commands"].append(nxt[K.COMMANDS].numpy())
+            rows["lin_vel"].append(nxt[K.BASE_LIN_VEL].numpy())
+            rows["ang_vel"].append(nxt[K.BASE_ANG_VEL].numpy())
+            rows["height"].append(nxt[K.BASE_HEIGHT].reshape(n).numpy())
+            rows["quat"].append(backend.qpos[:, 3:7].copy())
+            rows["contact"].append(nxt[K.FOOT_CONTACT].numpy())
+            rows["foot_w"].append(backend.site_xpos[:, task.foot_sites].copy())
+            rows["foot_b"].append(nxt[K.FOOT_POS_B].numpy())
+            rows["foot_des_b"].append(nxt[K.FOOT_POS_DES_B].numpy())
+            rows["alive"].append(alive.copy())
+        td = step_mdp(td)
+    arr = {k: np.stack(v) for k, v in rows.items()}
+    pitch, roll = M.pitch_roll_from_quat(arr.pop("quat"))
+    return Rollout(dt=base.control_dt, pitch=pitch, roll=roll, survived=alive.copy(), **arr)
+
+
+# ---------------------------------------------------------------------------
+# metrics of a rollout
+# ---------------------------------------------------------------------------
+NAN = float("nan")
+
+
+def _nanmean(values, axis=0):
+    """Mean ignoring nan, nan (no warning) where every value is nan."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.nanmean(np.asarray(values, dtype=np.float64), axis=axis)
+
+
+def trunk_stats(r: Rollout, with_velocity: bool = True) -> dict[str, float]:
+    """:func:`~synloco.eval.metrics.trunk_state_stats` over the valid (alive) samples; nan if none."""
+    v = r.alive
+    if not v.any():
+        return {k: NAN for k in M.TRUNK_TABLE_ROWS}
+    vel = r.lin_vel[..., 0][v] if with_velocity else None
+    return M.trunk_state_stats(vel, r.height[v], r.pitch[v], r.roll[v])
+
+
+def forward_tracking(r: Rollout) -> dict[str, float]:
+    """Forward velocity vs command over the valid samples: mean, std, mae, rmse [m/s]."""
+    v = r.alive
+    if not v.any():
+        return {"mean": NAN, "std": NAN, "mae": NAN, "rmse": NAN}
+    return M.tracking_stats(r.lin_vel[..., 0][v], r.commands[..., 0][v])
+
+
+def robot_gait(r: Rollout, i: int) -> dict[str, Any] | None:
+    """Gait and foot metrics of robot ``i`` over its alive samples; None under two gait cycles' worth (1.3 s)."""
+    n = int(r.alive_steps()[i])
+    if n * r.dt < 1.3:
+        return None
+    c = r.contact[:n, i]
+    rel = M.phase_relations(c, r.dt)
+    clearance = M.foot_clearance(r.foot_w[:n, i, :, 2], c)
+    step = M.step_length(r.foot_w[:n, i], c)
+    slip = M.stance_slip(r.foot_w[:n, i], c)
+    front, rear = M.front_rear_mean(clearance)
+    return {
+        "frequency_hz": rel.frequency_hz, "gait": M.classify_gait(rel),
+        "duty_factor": M.duty_factor(c).tolist(),
+        "diagonal_correlation": rel.diagonal_correlation, "adjacent_correlation": rel.adjacent_correlation,
+        "diagonal_agreement": rel.diagonal_agreement, "adjacent_agreement": rel.adjacent_agreement,
+        "clearance_m": clearance.tolist(), "clearance_front_m": front, "clearance_rear_m": rear,
+        "step_length_m": step.tolist(), "stance_slip_m": slip.tolist(),
+    }
+
+
+def gait_summary(r: Rollout) -> dict[str, Any]:
+    """:func:`robot_gait` averaged over robots (nan-aware); gait class counts; robots used."""
+    per_robot = [g for g in (robot_gait(r, i) for i in range(r.alive.shape[1])) if g is not None]
+    out: dict[str, Any] = {"robots": len(per_robot), "gait_counts": dict(Counter(g["gait"] for g in per_robot))}
+    if not per_robot:
+        return out
+    for key, value in per_robot[0].items():
+        if key != "gait":
+            mean = _nanmean([g[key] for g in per_robot])
+            out[key] = mean.tolist() if np.ndim(mean) else float(mean)
+    out["gait"] = Counter(g["gait"] for g in per_robot).most_common(1)[0][0]
+    out["step_length_mean_m"] = float(_nanmean(out["step_length_m"]))
+    out["stance_slip_mean_m"] = float(_nanmean(out["stance_slip_m"]))
+    return out
+
+
+def _plot_robot(r: Rollout) -> int | None:
+    """The robot to plot: the first survivor, else the one alive longest (None if none recorded)."""
+    steps = r.alive_steps()
+    if steps.max(initial=0) < 2:
+        return None
+    return int(np.flatnonzero(r.survived)[0]) if r.survived.any() else int(np.argmax(steps))
+
+
+# ---------------------------------------------------------------------------
+# protocols
+# ---------------------------------------------------------------------------
+@dataclass
+class Context:
+    """What every protocol needs: the policy, the config, durations, output folder, collected sections."""
+
+    pol: Any
+    cfg: Any
+    d: Durations
+    out: Path
+    sections: list = field(default_factory=list)
+    varying: list = field(default_factory=list)  # rollouts pooled into the "varying" trunk column
+
+    def steps(self, seconds: float) -> int:
+        return int(round(seconds / self.dt))
+
+    @property
+    def dt(self) -> float:
+        return float(self.pol.cfg.env.model.timestep) * int(self.pol.cfg.env.task.n_substeps)
+
+
+def ramp_protocol(ctx: Context) -> dict:
+    """Ramp 0 -> 1 m/s then hold (SYNLOCO Sec. V, Fig. "velocity tracking"), ``repeats`` robots."""
+    d, n = ctx.d, int(ctx.cfg.repeats)
+    env = make_protocol_env(ctx.pol, ctx.cfg, n)
+    steps = ctx.steps(d.ramp + d.hold)
+
+    def command(k: int) -> np.ndarray:  # step k acts at t = k dt; the last one at ramp + hold - dt
+        return np.array([M.ramp_command(k * ctx.dt, d.ramp, d.hold, 1.0), 0.0, 0.0])
+
+    r = run_rollout(ctx.pol, env, command, steps, ctx.steps(d.settle))
+    ctx.varying.append(r)
+    out = {"repeats": n, "survival_rate": M.survival_rate(~r.alive), "tracking": forward_tracking(r)}
+    hold = r.after(d.ramp)
+    out["hold_tracking"] = forward_tracking(hold)
+    images = []
+    if r.survived.any():
+        traces = r.lin_vel[:, r.survived, 0].T
+        mean, std = M.mean_std_over_repeats(traces)
+        out["mean_abs_error_of_mean_trace"] = float(np.abs(mean - r.commands[:, 0, 0]).mean())
+        out["mean_std_over_repeats"] = float(std.mean())
+        if ctx.cfg.plots:
+            images.append(P.plot_velocity_tracking(
+                r.t, r.commands[:, 0, 0], traces, ctx.out / "velocity_tracking.png",
+                title=f"Ramp 0 -> 1 m/s in {d.ramp:g} s, hold {d.hold:g} s ({int(r.survived.sum())} repeats)"))
+    t = out["tracking"]
+    ctx.sections.append(Section(
+        "Velocity tracking (ramp)",
+        f"Forward command ramped 0 -> 1 m/s over {d.ramp:g} s, then held {d.hold:g} s; {n} repeats "
+        f"(one robot each, own randomisation draw). Survival {out['survival_rate']:.0%}; "
+        f"mean |v*_x - v_x| {_fmt(t['mae'])} m/s over the run, "
+        f"{_fmt(out['hold_tracking']['mae'])} m/s during the hold (mean v_x {_fmt(out['hold_tracking']['mean'])} "
+        "m/s). The paper attributes its high-speed lag to the missing trunk velocity observation.",
+        images=images))
+    return out
+
+
+def fixed_protocol(ctx: Context) -> dict:
+    """Fixed forward commands: trunk states, gait and feet per speed (SYNLOCO Sec. V)."""
+    d, cfg, n = ctx.d, ctx.cfg, int(ctx.cfg.num_robots)
+    speeds = [float(v) for v in cfg.speeds]
+    env = make_protocol_env(ctx.pol, cfg, n * len(speeds))
+    per_robot = np.repeat(np.array([[v, 0.0, 0.0] for v in speeds]), n, axis=0)
+    r = run_rollout(ctx.pol, env, lambda k: per_robot, ctx.steps(d.fixed), ctx.steps(d.settle)).after(d.discard)
+    results, images = {}, []
+    for j, v in enumerate(speeds):
+        rv = r.select(slice(j * n, (j + 1) * n))
+        results[f"{v:g}"] = {"survival_rate": M.survival_rate(~rv.alive), "trunk": trunk_stats(rv),
+                             "tracking": forward_tracking(rv), "gait": gait_summary(rv)}
+        if cfg.plots:
+            images += _foot_plots(ctx, rv, v, is_gait_speed=math.isclose(v, cfg.gait_plot_speed))
+    _fixed_sections(ctx, results, images)
+    return results
+
+
+def _foot_plots(ctx: Context, r: Rollout, v: float, is_gait_speed: bool) -> list[Path]:
+    """XZ foot trajectories at speed ``v``; at the gait speed also the contact diagram and RL's 3D path."""
+    i = _plot_robot(r)
+    if i is None:
+        return []
+    n = min(int(r.alive_steps()[i]), ctx.steps(3.0))
+    rb, rl = r.select([i]), K.LEG_NAMES.index("RL")
+    foot_b, des_b, c = rb.foot_b[:n, 0], rb.foot_des_b[:n, 0], rb.contact[:n, 0]
+    paths = [P.plot_foot_trajectories_xz(
+        foot_b, ctx.out / f"foot_xz_{v:g}.png", foot_pos_des_b=des_b, contacts=c,
+        title=f"Foot trajectories, body frame, {v:g} m/s (black: planner baseline)")]
+    if is_gait_speed:
+        paths.insert(0, P.plot_contact_pattern(c, r.dt, ctx.out / f"contact_pattern_{v:g}.png",
+                                               title=f"Gait pattern at {v:g} m/s"))
+        paths.append(P.plot_foot_path_3d(foot_b[:, rl], ctx.out / f"foot_path_3d_RL_{v:g}.png",
+                                         foot_pos_des=des_b[:, rl], leg="RL",
+                                         title=f"RL foot path, body frame, {v:g} m/s"))
+    return paths
+
+
+def _fixed_sections(ctx: Context, results: dict, images: list) -> None:
+    d = ctx.d
+    header = ["command (m/s)", "survival", "v_x mean (m/s)", "v_x abs. error (m/s)", "gait (robots)", "freq (Hz)",
+              "duty factor", "diag corr", "adj corr", "clearance front/rear (cm)", "step length (m)",
+              "stance slip (cm)"]
+    rows = []
+    for v, res in results.items():
+        g, t = res["gait"], res["tracking"]
+        counts = ", ".join(f"{k} {c}" for k, c in g["gait_counts"].items()) or "/"
+        rows.append([v, f"{res['survival_rate']:.0%}", t["mean"], t["mae"], counts, g.get("frequency_hz", NAN),
+                     _nanmean(g["duty_factor"]).item() if "duty_factor" in g else NAN,
+                     g.get("diagonal_correlation", NAN), g.get("adjacent_correlation", NAN),
+                     f"{_fmt(100 * g.get('clearance_front_m', NAN), 1)} / {_fmt(100 * g.get('clearance_rear_m', NAN), 1)}",
+                     g.get("step_length_mean_m", NAN), 100 * g.get("stance_slip_mean_m", NAN)])
+    ctx.sections.append(Section(
+        "Gait and feet at fixed forward commands",
+        f"{ctx.cfg.num_robots} robots per command, {d.fixed:g} s each, the first {d.discard:g} s dropped. "
+        "Paper (real Go1): a trot (diagonal feet in phase, adjacent in antiphase) at about 1.5 Hz, "
+        "duty factor > 0.5, foot clearance about 7 cm front and 4 cm rear at every speed, step length "
+        "growing with speed, the stance foot fixed on the ground. Gait metrics are per robot over its "
+        "alive samples (at least 1.3 s), then averaged.",
+        tables=[markdown_table(header, rows)], images=images))
+
+
+def trunk_table(ctx: Context, fixed: dict | None) -> dict:
+    """The paper's trunk-state table from the fixed runs and the pooled varying runs; writes .md/.csv."""
+    stats: dict = {}
+    if ctx.varying:
+        pooled = _concat(ctx.varying)
+        stats["varying"] = trunk_stats(pooled, with_velocity=False)
+    for v, res in (fixed or {}).items():
+        if any(math.isclose(float(v), c) for c in M.TRUNK_TABLE_COLUMNS[1:]):
+            stats[v] = res["trunk"]
+    if not stats:
+        return {}
+    md, csv = write_trunk_table(stats, ctx.out)
+    ours = M.trunk_state_table(stats)
+    ctx.sections.append(Section(
+        "Trunk states",
+        "Trunk states at forward commands, ours (paper, real Go1); \"varying\" pools the ramp and joystick "
+        "runs. Height is above the terrain; the MuJoCo Go1 stands lower (about 0.27 m) than the real "
+        f"one (0.317 m). Files: `{md.name}`, `{csv.name}`.",
+        tables=[trunk_table_markdown(ours)]))
+    return {row: list(values) for row, values in ours.items()}
+
+
+def _concat(rollouts: list[Rollout]) -> Rollout:
+    """Rollouts of the same dt stacked along the robot axis, each cut to the shortest run."""
+    t = min(r.alive.shape[0] for r in rollouts)
+    fields = [f.name for f in dataclasses.fields(Rollout) if f.name not in ("dt", "survived")]
+    series = {f: np.concatenate([getattr(r, f)[:t] for r in rollouts], axis=1) for f in fields}
+    return Rollout(dt=rollouts[0].dt, survived=np.concatenate([r.survived for r in rollouts]), **series)
+
+
+def robustness_scenarios(cfg) -> dict[str, Scenario]:
+    """The configured scenarios plus one per friction of the sweep (randomisation off so it holds)."""
+    out = {name: Scenario(**_plain(s)) if not isinstance(s, Scenario) else s for name, s in cfg.robustness.items()}
+    for mu in cfg.friction_sweep:
+        out[f"friction_{float(mu):g}"] = Scenario(vx=float(cfg.friction_vx), model={"foot_friction": float(mu)},
+                                                  task={"randomize": False})
+    return out
+
+
+def robustness_protocol(ctx: Context) -> dict:
+    """Payload, slopes, soft ground, friction, pushes, contact preset: survival and tracking (Sec. V-B)."""
+    d, n = ctx.d, int(ctx.cfg.num_robots)
+    results = {}
+    for name, sc in robustness_scenarios(ctx.cfg).items():
+        env = make_protocol_env(ctx.pol, ctx.cfg, n, model=sc.model, task=sc.task)
+        cmd = np.array([sc.vx, 0.0, 0.0])
+        r = run_rollout(ctx.pol, env, lambda k: cmd, ctx.steps(d.robustness), ctx.steps(d.settle))
+        t = forward_tracking(r.after(d.discard))
+        results[name] = {"vx_command": sc.vx, "survival_rate": M.survival_rate(~r.alive),
+                         "tracking_error": t["mae"], "mean_velocity": t["mean"], "velocity_std": t["std"],
+                         "model": dict(sc.model), "task": dict(sc.task)}
+    rows = [[name, f"{res['vx_command']:g}", f"{res['survival_rate']:.0%}", res["tracking_error"],
+             res["mean_velocity"], _describe(res["model"], res["task"])] for name, res in results.items()]
+    ctx.sections.append(Section(
+        "Robustness",
+        f"{n} robots per scenario, {d.robustness:g} s, tracking over the last {d.robustness - d.discard:g} s. "
+        "Slopes: the robot walks +x, so +deg is uphill. The paper's payload is 11 kg (4.5 kg under and 6.5 kg "
+        "on top of the trunk) at 0.8 m/s, far beyond the +-1 kg trained; `menagerie` is the other contact "
+        "preset (sim-to-sim).",
+        tables=[markdown_table(["scenario", "v*_x (m/s)", "survival", "v_x abs. error (m/s)", "v_x mean (m/s)",
+                                "changes"], rows)]))
+    return results
+
+
+def _describe(model: dict, task: dict) -> str:
+    items = [f"{k}={_short(v)}" for k, v in {**model, **task}.items()]
+    return ", ".join(items) or "training conditions"
+
+
+def _short(v) -> str:
+    if isinstance(v, list) and v and isinstance(v[0], dict) and "mass" in v[0]:
+        return "+".join(f"{p['mass']:g} kg" for p in v)
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def joystick_command(t, cfg: Joystick) -> np.ndarray:
+    """(T, 3) smooth driving commands at times ``t`` [s]: v*_x in [0, vx_max], w*_z in [-wz_max, wz_max]."""
+    t = np.asarray(t, dtype=np.float64)
+    vx = 0.5 * cfg.vx_max * (1.0 - np.cos(2.0 * np.pi * t / cfg.vx_period_s))
+    wz = cfg.wz_max * np.sin(2.0 * np.pi * t / cfg.wz_period_s)
+    return np.stack([vx, np.zeros_like(t), wz], axis=-1)
+
+
+def joystick_protocol(ctx: Context) -> dict:
+    """Time-varying v*_x and w*_z (SYNLOCO Sec. V, joystick driving): tracking errors."""
+    d, n = ctx.d, int(ctx.cfg.num_robots)
+    js = Joystick(**_plain(ctx.cfg.joystick))
+    env = make_protocol_env(ctx.pol, ctx.cfg, n)
+    r = run_rollout(ctx.pol, env, lambda k: joystick_command(k * ctx.dt, js), ctx.steps(d.joystick),
+                    ctx.steps(d.settle))
+    ctx.varying.append(r)
+    v = r.alive
+    out = {"survival_rate": M.survival_rate(~r.alive), "vx": forward_tracking(r)}
+    out["wz"] = M.tracking_stats(r.ang_vel[..., 2][v], r.commands[..., 2][v]) if v.any() else \
+        {"mean": NAN, "std": NAN, "mae": NAN, "rmse": NAN}
+    images = []
+    if ctx.cfg.plots and r.survived.any():
+        images.append(plot_joystick(r.select(r.survived), ctx.out / "joystick.png"))
+    ctx.sections.append(Section(
+        "Joystick driving",
+        f"v*_x = {js.vx_max:g} (1 - cos(2 pi t / {js.vx_period_s:g} s)) / 2, w*_z = {js.wz_max:g} sin(2 pi t / "
+        f"{js.wz_period_s:g} s), {d.joystick:g} s, {n} robots. Survival {out['survival_rate']:.0%}; "
+        f"mean |v*_x - v_x| {_fmt(out['vx']['mae'])} m/s, mean |w*_z - w_z| {_fmt(out['wz']['mae'])} rad/s.",
+        images=images))
+    return out
+
+
+def plot_joystick(r: Rollout, path: Path) -> Path:
+    """Commanded vs measured v_x and w_z over time, mean +- std over robots (one PNG)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8, 5), layout="constrained")
+    axes = fig.subplots(2, 1, sharex=True)
+    for ax, (series, idx, label) in zip(axes, ((r.lin_vel, 0, "v_x [m/s]"), (r.ang_vel, 2, "w_z [rad/s]"))):
+        mean, std = M.mean_std_over_repeats(series[..., idx].T)
+        ax.plot(r.t, r.commands[:, 0, idx], "k--", lw=1.5, label="command")
+        ax.plot(r.t, mean, "C0-", lw=1.5, label=f"measured, mean of {r.alive.shape[1]}")
+        ax.fill_between(r.t, mean - std, mean + std, color="C0", alpha=0.25, lw=0)
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Joystick driving")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=P.DPI)
+    return path
+
+
+def _fmt(x: float, digits: int = 3) -> str:
+    return "/" if x is None or not math.isfinite(x) else f"{x:.{digits}f}"
+
+
+# ---------------------------------------------------------------------------
+# the entry point
+# ---------------------------------------------------------------------------
+def default_out_dir(path: Path) -> Path:
+    """``results/eval/<name>``: the file stem, prefixed by the run folder for ``checkpoint_*`` files."""
+    name = f"{path.parent.name}__{path.stem}" if path.stem.startswith("checkpoint") else path.stem
+    return Path("results") / "eval" / name
+
+
+def _json_safe(x):
+    """``x`` with numpy types as Python ones and nan / inf as None (strict JSON)."""
+    if isinstance(x, dict):
+        return {str(k): _json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return [_json_safe(v) for v in (x.tolist() if isinstance(x, np.ndarray) else x)]
+    if isinstance(x, (float, np.floating)):
+        return float(x) if math.isfinite(x) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
+
+
+def evaluate(cfg: DictConfig | EvalConfig) -> dict:
+    """Run ``cfg.protocols`` on ``cfg.checkpoint``; write plots, tables, metrics.json, report.md.
+
+    Returns ``{"out_dir", "report", "metrics"}`` (metrics as written to metrics.json).
+    """
+    from synloco.policy_io import load_policy
+
+    if not OmegaConf.is_config(cfg):
+        cfg = OmegaConf.structured(cfg)
+    validate(cfg)
+    torch.set_num_threads(int(cfg.torch_threads))
+    pol = _with_nthread(load_policy(cfg.checkpoint), cfg.nthread)
+    out = Path(cfg.out_dir) if cfg.out_dir else default_out_dir(pol.path)
+    out.mkdir(parents=True, exist_ok=True)
+    d = durations(cfg)
+    ctx = Context(pol=pol, cfg=cfg, d=d, out=out)
+    metrics: dict[str, Any] = {
+        "checkpoint": str(pol.path), "experiment": str(pol.cfg.name), "iteration": pol.iteration,
+        "frames": pol.frames, "planner": pol.planner is not None, "num_robots": int(cfg.num_robots),
+        "contact": cfg.contact or str(pol.cfg.env.model.contact), "quick": bool(cfg.quick),
+        "durations_s": dataclasses.asdict(d), "seed": int(cfg.seed)}
+    setup = Section("Setup", (
+        f"Checkpoint `{pol.path}` (experiment `{pol.cfg.name}`, iteration {pol.iteration}, {pol.frames} frames, "
+        f"planner {'on' if pol.planner is not None else 'off (no-CPG ablation)'}). Contact preset "
+        f"`{metrics['contact']}`; deterministic actions; flat ground under the training randomisation without "
+        f"pushes unless noted; {d.settle:g} s of settling at zero command before each run."
+        + (" **Quick mode: durations too short for meaningful numbers.**" if cfg.quick else "")))
+    ctx.sections.append(setup)
+    runners = {"ramp": ramp_protocol, "fixed": fixed_protocol, "robustness": robustness_protocol,
+               "joystick": joystick_protocol}
+    for name in PROTOCOLS:  # fixed order: the trunk table needs ramp/joystick pooled first
+        if name in cfg.protocols:
+            metrics[name] = runners[name](ctx)
+    table = trunk_table(ctx, metrics.get("fixed"))
+    if table:
+        metrics["trunk_table"] = {"columns": [str(c) for c in M.TRUNK_TABLE_COLUMNS], "ours": table,
+                                  "paper": {k: list(v) for k, v in M.PAPER_TRUNK_TABLE.items()}}
+    metrics = _json_safe(metrics)
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    (out / "eval_config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    report = write_report(out, _ordered(ctx.sections), title=f"SYNLOCO evaluation: {pol.cfg.name}")
+    return {"out_dir": str(out), "report": str(report), "metrics": metrics}
+
+
+def _ordered(sections: list[Section]) -> list[Section]:
+    """Setup, then the trunk table (computed last, read first), then the protocols in order."""
+    trunk = [x for x in sections if x.title == "Trunk states"]
+    rest = [x for x in sections if x.title != "Trunk states"]
+    return rest[:1] + trunk + rest[1:]
+
+
+def summary_lines(result: dict) -> list[str]:
+    """A few lines for the terminal."""
+    m = result["metrics"]
+    lines = [f"checkpoint {m['checkpoint']} (iteration {m['iteration']})"]
+    if "ramp" in m:
+        lines.append(f"ramp: survival {m['ramp']['survival_rate']:.0%}, |v*-v| {_fmt(m['ramp']['tracking']['mae'])} m/s")
+    for v, res in m.get("fixed", {}).items():
+        g = res["gait"]
+        lines.append(f"{v} m/s: survival {res['survival_rate']:.0%}, v_x {_fmt(res['tracking']['mean'])} m/s, "
+                     f"gait {g.get('gait', '/')}, {_fmt(g.get('frequency_hz'), 2)} Hz")
+    for name, res in m.get("robustness", {}).items():
+        lines.append(f"{name}: survival {res['survival_rate']:.0%}, |v*-v| {_fmt(res['tracking_error'])} m/s")
+    if "joystick" in m:
+        j = m["joystick"]
+        lines.append(f"joystick: survival {j['survival_rate']:.0%}, |v*x-vx| {_fmt(j['vx']['mae'])} m/s, "
+                     f"|w*z-wz| {_fmt(j['wz']['mae'])} rad/s")
+    lines.append(f"report: {result['report']}")
+    return lines
+
+
+register_configs()
+
+
+def main() -> None:
+    import hydra
+
+    os.environ.setdefault("MUJOCO_GL", "disable")
+
+    @hydra.main(config_path="../conf", config_name="evaluate", version_base=None)
+    def _main(cfg: DictConfig) -> None:
+        print("\n".join(summary_lines(evaluate(cfg))))
+
+    _main()
+
+
+if __name__ == "__main__":
+    main()
