@@ -86,6 +86,9 @@ def read_checkpoint(path) -> dict:
 def load_checkpoint(path, cfg: DictConfig | None = None) -> dict:
     """Read a checkpoint and check it fits ``cfg`` (same experiment, env size and shapes)."""
     data = read_checkpoint(path)
+    if "optimizer" not in data:
+        raise CheckpointError(f"{str(path)!r} is a release policy (networks only); resume needs a run's "
+                              "checkpoint_*.pt")
     if cfg is not None:
         if data["experiment"] != cfg.name:
             raise CheckpointError(f"checkpoint {str(path)!r} is from experiment {data['experiment']!r}, "
@@ -105,3 +108,16 @@ def check_compatible(data: dict, loss_module) -> None:
             raise CheckpointError(f"checkpoint parameter {key} has shape {tuple(value.shape)}, the policy "
                                   f"built from this config has {tuple(own[key].shape)} (other observation "
                                   f"size or planner setting?)")
+
+
+RELEASE_KEYS = ("format", "experiment", "config", "obs_dim", "action_dim", "num_envs", "iteration",
+                "frames", "lr", "loss_module")
+
+
+def export_release(src, dst) -> Path:
+    """A small copy of a training checkpoint with the networks only (for evaluation and play)."""
+    data = read_checkpoint(src)
+    dst = Path(dst)
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    torch.save({k: data[k] for k in RELEASE_KEYS}, dst)
+    return dst

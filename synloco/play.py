@@ -195,7 +195,7 @@ def rollout_frames(pol, cfg) -> list:
             td = env.step(act(pol, td))
             if k % every == 0:
                 data.qpos[:] = base.backend.qpos[0]
-                mujoco.mj_kinematics(vis, data)
+                mujoco.mj_forward(vis, data)  # positions, subtree CoM (camera), lights
                 renderer.update_scene(data, cam)
                 frames.append(renderer.render().copy())
             td = step_mdp(td)

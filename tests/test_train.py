@@ -159,3 +159,18 @@ def test_hydra_multirun_from_the_command_line(tmp_path):
     assert runs == ["ablation_no_cpg__0", "ablation_no_cpg__1", "synloco__0", "synloco__1"], runs
     for r in runs:
         assert json.loads((tmp_path / r / "metrics.jsonl").read_text().splitlines()[-1])["train/iteration"] == 1
+
+
+def test_release_checkpoint_loads_for_acting_but_not_for_resume(tmp_path):
+    from synloco.checkpoint import export_release
+    from synloco.policy_io import load_policy
+
+    T.train(_cfg(*TINY, f"run_dir={tmp_path / 'run'}"))
+    full = tmp_path / "run" / "checkpoint_last.pt"
+    small = export_release(full, tmp_path / "release.pt")
+    assert small.stat().st_size < full.stat().st_size
+    a, b = load_policy(full), load_policy(small)
+    for pa, pb in zip(a.actor.parameters(), b.actor.parameters()):
+        assert torch.equal(pa, pb)
+    with pytest.raises(CheckpointError, match="release policy"):
+        T.train(_cfg(*TINY, "algo.iterations=4", f"resume={small}"))
