@@ -32,13 +32,11 @@ quick_durations:
 speeds: [0.25, 0.5, 0.75, 1.0]  # fixed forward commands [m/s] (the paper's table)
 gait_plot_speed: 0.5    # contact diagram and RL 3D foot path [m/s]
 
-# TaskConfig overrides for every run: commands are imposed by the protocol,
-# no resampling, no time limit, spawn facing +x, no pushes (a scenario adds them);
-# a fall is the trunk, a hip or a thigh touching the ground (training ends on the trunk only).
+# TaskConfig overrides for every run (the protocol itself turns command resampling
+# and the time limit off): spawn facing +x, no pushes (a scenario adds them); a fall
+# is the trunk, a hip or a thigh touching the ground (training ends on the trunk only).
 task:
   termination: non_foot
-  command_resample_s: 1.0e9
-  episode_length_s: 1.0e6
   spawn_yaw_range: 0.0
   push_interval_s: 0.0
 

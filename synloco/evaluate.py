@@ -54,7 +54,8 @@ from synloco.eval import plots as P
 from synloco.eval.report import Section, markdown_table, trunk_table_markdown, write_report, write_trunk_table
 
 PROTOCOLS = ("ramp", "fixed", "robustness", "joystick")
-PAYLOAD_11KG = [{"mass": 4.5, "pos": [0.0, 0.0, -0.07]}, {"mass": 6.5, "pos": [0.0, 0.0, 0.07]}]  # Sec. V-B
+# what every protocol needs of the task, whatever the config: commands come from the protocol, no time limit
+PROTOCOL_TASK = {"command_resample_s": 1.0e9, "episode_length_s": 1.0e6}
 
 
 # ---------------------------------------------------------------------------
@@ -94,6 +95,8 @@ class Joystick:
 
 @dataclass
 class EvalConfig:
+    """The evaluation's options; ``conf/evaluate.yaml`` holds the paper's scenarios and task defaults."""
+
     checkpoint: Optional[str] = None  # None: the shipped policy (synloco/assets/policy_synloco.pt)
     out_dir: Optional[str] = None  # None: results/eval/<checkpoint name>
     protocols: List[str] = field(default_factory=lambda: list(PROTOCOLS))
@@ -179,24 +182,30 @@ class Rollout:
     foot_des_b: np.ndarray
     alive: np.ndarray
     survived: np.ndarray  # (N,) bool: never terminated, settling included
+    first_step: int = 0  # protocol step of the first sample (after() drops samples)
+
+    _META = ("dt", "survived", "first_step")
 
     @property
     def t(self) -> np.ndarray:
         """(T,) time of each sample since the protocol started [s]."""
-        return (np.arange(self.alive.shape[0]) + 1) * self.dt
+        return (self.first_step + np.arange(self.alive.shape[0]) + 1) * self.dt
 
     def after(self, start_s: float) -> Rollout:
         """The samples from ``start_s`` [s] on (e.g. dropping the first 2 s)."""
         k = int(round(start_s / self.dt))
-        series = {f.name: getattr(self, f.name)[k:] for f in dataclasses.fields(self)
-                  if f.name not in ("dt", "survived")}
-        return Rollout(dt=self.dt, survived=self.survived, **series)
+        series = {f: getattr(self, f)[k:] for f in self._series()}
+        return Rollout(dt=self.dt, survived=self.survived, first_step=self.first_step + k, **series)
 
     def select(self, robots) -> Rollout:
         """Robots ``robots`` (indices or a bool mask) only."""
-        series = {f.name: getattr(self, f.name)[:, robots] for f in dataclasses.fields(self)
-                  if f.name not in ("dt", "survived")}
-        return Rollout(dt=self.dt, survived=self.survived[robots], **series)
+        series = {f: getattr(self, f)[:, robots] for f in self._series()}
+        return Rollout(dt=self.dt, survived=self.survived[robots], first_step=self.first_step, **series)
+
+    @classmethod
+    def _series(cls) -> list[str]:
+        """The time-major array fields."""
+        return [f.name for f in dataclasses.fields(cls) if f.name not in cls._META]
 
     def alive_steps(self) -> np.ndarray:
         """(N,) samples of each robot before its first termination."""
@@ -212,13 +221,13 @@ def _with_nthread(pol, nthread: int):
 
 
 def make_protocol_env(pol, cfg, num_envs: int, model: dict | None = None, task: dict | None = None):
-    """The eval env: ``cfg.task`` then ``task`` over the training task; ``cfg.contact`` then ``model``."""
+    """The eval env: ``cfg.task``, ``task``, then :data:`PROTOCOL_TASK` over the training task;
+    ``cfg.contact`` then ``model`` over the training scene."""
     from synloco.policy_io import make_eval_env
 
     model_over = {} if cfg.contact is None else {"contact": cfg.contact}
     model_over.update(_plain(model) or {})
-    task_over = dict(_plain(cfg.task) or {})
-    task_over.update(_plain(task) or {})
+    task_over = {**(_plain(cfg.task) or {}), **(_plain(task) or {}), **PROTOCOL_TASK}
     return make_eval_env(pol, num_envs, model=model_over, task=task_over, seed=int(cfg.seed))
 
 
@@ -233,7 +242,7 @@ def act(pol, td):
 def run_rollout(pol, env, commands: Callable[[int], np.ndarray], steps: int, settle_steps: int = 0) -> Rollout:
     """``settle_steps`` at zero command, then ``steps`` steps of ``commands(k)`` (N, 3), recorded.
 
-    Commands are imposed before every step (the task's resampling must be off).
+    Commands are imposed before every step (the task's resampling must be off: :data:`PROTOCOL_TASK`).
     """
     from torchrl.envs.utils import step_mdp
 
@@ -487,8 +496,7 @@ def trunk_table(ctx: Context, fixed: dict | None) -> dict:
 def _concat(rollouts: list[Rollout]) -> Rollout:
     """Rollouts of the same dt stacked along the robot axis, each cut to the shortest run."""
     t = min(r.alive.shape[0] for r in rollouts)
-    fields = [f.name for f in dataclasses.fields(Rollout) if f.name not in ("dt", "survived")]
-    series = {f: np.concatenate([getattr(r, f)[:t] for r in rollouts], axis=1) for f in fields}
+    series = {f: np.concatenate([getattr(r, f)[:t] for r in rollouts], axis=1) for f in Rollout._series()}
     return Rollout(dt=rollouts[0].dt, survived=np.concatenate([r.survived for r in rollouts]), **series)
 
 

@@ -16,6 +16,7 @@ first when asked for.
 
 from __future__ import annotations
 
+import logging
 import os
 import subprocess
 import sys
@@ -89,6 +90,8 @@ def select_gl_backend(preferred: str | None = None) -> str:
     if backend is None:
         tried = "; ".join(f"MUJOCO_GL={b}: {e}" for b, e in errors.items())
         raise RenderError(f"no OpenGL backend renders here ({tried}). To render, {INSTALL_HINT}.")
+    for failed, error in errors.items():
+        logging.getLogger(__name__).warning("MUJOCO_GL=%s cannot render (%s); using %s", failed, error, backend)
     os.environ["MUJOCO_GL"] = backend
     if backend in ("egl", "osmesa"):
         os.environ["PYOPENGL_PLATFORM"] = backend

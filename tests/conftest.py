@@ -25,3 +25,29 @@ def menagerie_go1(data_dir):
     if not path.is_file():
         pytest.skip(f"{path} not found")
     return path
+
+
+#: the smallest real training run: 8 robots x 8 steps, one epoch of two mini-batches
+TINY = ["algo.num_envs=8", "algo.steps_per_env=8", "algo.num_minibatches=2", "algo.epochs=1",
+        "algo.iterations=1", "logger.mode=disabled", "logger.progress=false", "torch_threads=1",
+        "env.nthread=1", "checkpoint_every=0"]
+
+
+@pytest.fixture(scope="session")
+def tiny_policy(tmp_path_factory):
+    """``tiny_policy(experiment)``: the checkpoint of a one-iteration run of the real trainer (cached)."""
+    from hydra import compose, initialize_config_dir
+
+    import synloco.train as T
+
+    cache = {}
+
+    def get(experiment: str = "synloco") -> str:
+        if experiment not in cache:
+            run = tmp_path_factory.mktemp(f"policy_{experiment}")
+            with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
+                cfg = compose("config", overrides=[f"+experiment={experiment}", *TINY, f"run_dir={run}"])
+            cache[experiment] = T.train(cfg)["checkpoint"]
+        return cache[experiment]
+
+    return get

@@ -1,0 +1,150 @@
+"""The evaluation protocols on a real (one-iteration) policy in real MuJoCo, quick durations."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hydra import compose, initialize_config_dir
+
+import synloco.evaluate as E
+from synloco.checkpoint import CheckpointError
+from synloco.eval.metrics import PAPER_TRUNK_TABLE
+from synloco.policy_io import DEFAULT_POLICY, load_policy
+
+REPO = Path(__file__).resolve().parents[1]
+CONF = str(REPO / "conf")
+
+
+@pytest.fixture(scope="session")
+def checkpoint(tiny_policy):
+    """A one-iteration policy of the real trainer."""
+    return tiny_policy("synloco")
+
+
+def eval_cfg(*overrides):
+    with initialize_config_dir(config_dir=CONF, version_base=None):
+        return compose("evaluate", overrides=["quick=true", *overrides])
+
+
+def strict_json(path: Path):
+    def reject(value):
+        raise ValueError(f"non-standard JSON constant {value}")
+
+    return json.loads(path.read_text(), parse_constant=reject)
+
+
+def test_config_composes_with_the_paper_protocols():
+    cfg = eval_cfg()
+    assert list(cfg.protocols) == list(E.PROTOCOLS)
+    assert list(cfg.speeds) == [0.25, 0.5, 0.75, 1.0]
+    scenarios = E.robustness_scenarios(cfg)
+    payload = scenarios["payload_11kg"]
+    assert payload.vx == 0.8 and sum(p["mass"] for p in payload.model["payloads"]) == pytest.approx(11.0)
+    assert scenarios["slope_up_10deg"].model["slope_deg"] == 10.0
+    assert scenarios["slope_down_10deg"].model["slope_deg"] == -10.0
+    assert scenarios["friction_0.3"].task == {"randomize": False}
+    assert E.durations(cfg).fixed < E.durations(eval_cfg("quick=false")).fixed
+
+
+@pytest.mark.parametrize("override, match", [("protocols=[ramp,walk]", "Unknown protocols"),
+                                             ("num_robots=0", "num_robots"),
+                                             ("quick_durations.discard=5.0", "discard")])
+def test_bad_config_is_a_clear_error(override, match):
+    with pytest.raises(ValueError, match=match):
+        E.validate(eval_cfg(override))
+
+
+def test_missing_default_policy_is_a_clear_error(tmp_path):
+    if DEFAULT_POLICY.is_file():
+        pytest.skip(f"a shipped policy exists at {DEFAULT_POLICY}")
+    with pytest.raises(CheckpointError, match="checkpoint=PATH"):
+        E.evaluate(eval_cfg(f"out_dir={tmp_path}", "protocols=[ramp]"))
+
+
+def test_scenario_overrides_reach_the_simulator(checkpoint):
+    pol = load_policy(checkpoint)
+    cfg = eval_cfg()
+    sc = E.robustness_scenarios(cfg)
+    payload = E.make_protocol_env(pol, cfg, 1, model=sc["payload_11kg"].model).base_env
+    assert payload.mj_model.body("payload0").mass[0] + payload.mj_model.body("payload1").mass[0] == \
+        pytest.approx(11.0)
+    slope = E.make_protocol_env(pol, cfg, 1, model=sc["slope_down_10deg"].model).base_env
+    assert slope.model_cfg.ground == "slope" and slope.model_cfg.slope_deg == -10.0
+    friction = E.make_protocol_env(pol, cfg, 2, model=sc["friction_0.3"].model, task=sc["friction_0.3"].task)
+    friction.reset()
+    geoms = friction.base_env.task.foot_geoms
+    np.testing.assert_allclose(friction.base_env.mj_model.geom_friction[geoms, 0], 0.3)
+    assert friction.base_env.task_cfg.randomize is False
+    menagerie = E.make_protocol_env(pol, eval_cfg("contact=menagerie"), 1).base_env
+    assert menagerie.model_cfg.contact == "menagerie"
+    task = menagerie.task_cfg
+    assert task.push_interval_s == 0.0 and task.spawn_yaw_range == 0.0 and task.termination == "non_foot"
+
+
+def test_rollout_records_truth_and_stops_counting_after_a_fall(checkpoint):
+    pol = load_policy(checkpoint)
+    cfg = eval_cfg()
+    env = E.make_protocol_env(pol, cfg, 3)
+    cmd = np.array([[0.25, 0.0, 0.0], [0.5, 0.0, 0.0], [1.0, 0.0, 0.5]])
+    r = E.run_rollout(pol, env, lambda k: cmd, steps=40, settle_steps=5)
+    assert r.alive.shape == (40, 3) and r.foot_w.shape == (40, 3, 4, 3) and r.dt == pytest.approx(0.02)
+    np.testing.assert_allclose(r.commands[:, :, :], np.broadcast_to(cmd, (40, 3, 3)), atol=1e-6)
+    assert (r.alive[1:] <= r.alive[:-1]).all()  # once fallen, never counted again
+    np.testing.assert_array_equal(r.survived, r.alive[-1])
+    foot_z = r.foot_w[..., 2][r.alive]
+    assert foot_z.min() > -0.01  # world feet above the flat ground (a sphere of 2.3 cm)
+    assert np.isfinite(r.pitch).all() and np.isfinite(r.height).all()
+    stats = E.trunk_stats(r)
+    if r.alive.any():
+        assert stats["height_mean"] == pytest.approx(r.height[r.alive].mean())
+    later = r.after(0.2)
+    assert later.alive.shape[0] == 30 and later.t[0] == pytest.approx(0.22)
+
+
+def test_quick_ramp_and_fixed_write_report_tables_and_json(checkpoint, tmp_path):
+    cfg = eval_cfg(f"checkpoint={checkpoint}", f"out_dir={tmp_path}", "protocols=[ramp,fixed]",
+                   "num_robots=1", "repeats=2")
+    result = E.evaluate(cfg)
+    m = strict_json(tmp_path / "metrics.json")
+    assert m == result["metrics"]
+    assert m["ramp"]["repeats"] == 2 and 0.0 <= m["ramp"]["survival_rate"] <= 1.0
+    assert set(m["fixed"]) == {"0.25", "0.5", "0.75", "1"}
+    for res in m["fixed"].values():
+        assert set(res) >= {"survival_rate", "trunk", "tracking", "gait"}
+    table = m["trunk_table"]
+    assert table["columns"] == ["varying", "0.25", "0.5", "0.75", "1.0"]
+    assert table["paper"]["velocity_mean"][1] == PAPER_TRUNK_TABLE["velocity_mean"][1]
+    assert table["ours"]["velocity_mean"][0] is None  # the paper reports none under a varying command
+    md = (tmp_path / "trunk_states.md").read_text()
+    assert "(0.233)" in md and "(0.317)" in md
+    assert (tmp_path / "trunk_states.csv").read_text().startswith("trunk_state,varying_ours,varying_paper")
+    report = Path(result["report"]).read_text()
+    for title in ("Setup", "Trunk states", "Velocity tracking", "Gait and feet"):
+        assert f"## {title}" in report
+    for link in [ln.split("](")[1].rstrip(")\n") for ln in report.splitlines() if ln.startswith("![")]:
+        assert (tmp_path / link).is_file()
+    assert any(line.startswith("report:") for line in E.summary_lines(result))
+
+
+@pytest.mark.slow
+def test_every_protocol_quick(checkpoint, tmp_path):
+    cfg = eval_cfg(f"checkpoint={checkpoint}", f"out_dir={tmp_path}", "num_robots=2")
+    m = E.evaluate(cfg)["metrics"]
+    assert set(E.PROTOCOLS) <= set(m)
+    expected = set(cfg.robustness) | {f"friction_{mu:g}" for mu in cfg.friction_sweep}
+    assert set(m["robustness"]) == expected
+    for res in m["robustness"].values():
+        assert 0.0 <= res["survival_rate"] <= 1.0
+        assert res["tracking_error"] is None or math.isfinite(res["tracking_error"])
+    assert set(m["joystick"]) >= {"survival_rate", "vx", "wz"}
+    assert "## Robustness" in (tmp_path / "report.md").read_text()
+
+
+def test_joystick_commands_stay_in_the_paper_ranges():
+    t = np.linspace(0.0, 30.0, 1501)
+    c = E.joystick_command(t, E.Joystick())
+    assert c[0].tolist() == [0.0, 0.0, 0.0]
+    assert c[:, 0].min() >= 0.0 and c[:, 0].max() == pytest.approx(1.0, abs=1e-3)
+    assert c[:, 2].min() == pytest.approx(-1.0, abs=1e-3) and c[:, 2].max() == pytest.approx(1.0, abs=1e-3)
