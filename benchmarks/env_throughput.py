@@ -4,7 +4,8 @@ In one process, for each contact preset, N and thread count, in a trotting
 regime (an open-loop 2 Hz trot, not a robot standing still):
 
   (a) raw ``mujoco.batch`` stepping of the same model, N and threads, with the
-      same joint targets written straight into ``ctrl`` (the ceiling);
+      same control (trot + random residual, filtered) written straight into
+      ``ctrl`` (the ceiling: no task logic, no torch);
   (b) :class:`synloco.envs.batched.Go1Env`: the trot plus random actions through
       the residual hook, with the full observation and every reward input;
   (c) torchrl's ``DMControlWrapper`` + ``SerialEnv`` over the dm-control task.
@@ -54,19 +55,25 @@ def rss_mb() -> float:
 
 
 class RawRunner:
-    """(a): the trot targets written straight into ``ctrl`` of a bare ``mujoco.batch``."""
+    """(a): the same control as (b) (trot + random residual, through the same filter),
+    written straight into ``ctrl`` of a bare ``mujoco.batch``: no task, no torch."""
 
     def __init__(self, model_cfg, n, threads):
-        self.n, self.s = n, 0
+        self.n, self.s, self.gen = n, 0, torch.Generator().manual_seed(0)
+        self.task = TaskConfig()
         self.backend = BatchBackend(build_scene(model_cfg), n, nthread=threads)
-        self.backend.qpos[:, 2] = 0.3
+        self.backend.qpos[:, 2] = self.task.spawn_height
         self.backend.forward(np.arange(n))
+        self.filtered = np.tile(DEFAULT_JOINT_POS, (n, 1))
         self.run(10)
 
     def run(self, steps) -> float:
+        a, scale = self.task.filter_alpha, self.task.action_scale
         t = time.perf_counter()
         for _ in range(steps):
-            self.backend.ctrl[:] = trot_targets(self.s, self.n)
+            q = trot_targets(self.s, self.n) + scale * 0.2 * torch.randn(self.n, 12, generator=self.gen).numpy()
+            self.filtered = a * q + (1 - a) * self.filtered
+            self.backend.ctrl[:] = self.filtered
             self.backend.step(4)
             self.s += 1
         return self.n * steps / (time.perf_counter() - t)
