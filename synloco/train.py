@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -114,6 +115,31 @@ class ImpulseCurriculum:
         return True
 
 
+class GracefulStop:
+    """SIGINT / SIGTERM finish the current iteration, write ``checkpoint_last.pt`` and stop.
+
+    A second Ctrl-C interrupts at once (the last checkpoint is then the previous one).
+    """
+
+    def __init__(self):
+        self.requested = False
+        self._old = {}
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            try:
+                self._old[sig] = signal.signal(sig, self._handle)
+            except ValueError:  # not the main thread: no signal handling
+                pass
+
+    def _handle(self, signum, frame):
+        if self.requested and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def restore(self) -> None:
+        for sig, handler in self._old.items():
+            signal.signal(sig, handler)
+
+
 def _mean(x: torch.Tensor) -> float:
     return float(x.float().mean()) if x.numel() else float("nan")
 
@@ -193,6 +219,7 @@ def train(cfg: DictConfig) -> dict:
     history: list[dict] = []
     progress = _progress(cfg, start_iter, algo.iterations)
     minibatch = frames_per_batch // algo.num_minibatches
+    stop = GracefulStop()
     t_last = time.perf_counter()
     for it, data in enumerate(collector, start=start_iter + 1):
         t_collect = time.perf_counter() - t_last
@@ -247,12 +274,18 @@ def train(cfg: DictConfig) -> dict:
                              track=f"{metrics.get('reward/tracking_lin_vel', float('nan')):.2f}",
                              fps=f"{frames_per_batch / (t_collect + t_update):.0f}")
         progress.update(1)
-        if (cfg.checkpoint_every and it % cfg.checkpoint_every == 0) or it == algo.iterations:
-            save_checkpoint(run_dir / f"checkpoint_{it:06d}.pt", cfg, env, loss_module, optim, lr, it, frames,
-                            curriculum, collector)
+        periodic = cfg.checkpoint_every and it % cfg.checkpoint_every == 0
+        if periodic or it == algo.iterations or stop.requested:
+            if periodic:
+                save_checkpoint(run_dir / f"checkpoint_{it:06d}.pt", cfg, env, loss_module, optim, lr, it,
+                                frames, curriculum, collector)
             save_checkpoint(run_dir / "checkpoint_last.pt", cfg, env, loss_module, optim, lr, it, frames,
                             curriculum, collector)
+        if stop.requested:
+            progress.write(f"stopped at iteration {it}; resume={run_dir / 'checkpoint_last.pt'} continues exactly")
+            break
         t_last = time.perf_counter()
+    stop.restore()
     progress.close()
     collector.shutdown()
     logger_finish(logger)

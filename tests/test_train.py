@@ -174,3 +174,24 @@ def test_release_checkpoint_loads_for_acting_but_not_for_resume(tmp_path):
         assert torch.equal(pa, pb)
     with pytest.raises(CheckpointError, match="release policy"):
         T.train(_cfg(*TINY, "algo.iterations=4", f"resume={small}"))
+
+
+def test_sigterm_finishes_the_iteration_and_checkpoints(tmp_path):
+    """A stopped run writes checkpoint_last.pt at the iteration it reached; resume continues it."""
+    import os
+    import signal
+    import time
+
+    cmd = [sys.executable, "-m", "synloco.train", *TINY, "algo.iterations=100000", f"run_dir={tmp_path}"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    metrics = tmp_path / "metrics.jsonl"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (metrics.exists() and len(metrics.read_text().splitlines()) >= 2):
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err[-2000:]
+    done = len(metrics.read_text().splitlines())
+    from synloco.checkpoint import read_checkpoint
+
+    assert read_checkpoint(tmp_path / "checkpoint_last.pt")["iteration"] == done
