@@ -21,9 +21,9 @@ torch_threads: 2
 
 hydra:
   run:
-    dir: runs/${name}__${seed}__${now:%Y%m%d-%H%M%S}
+    dir: runs/go1__${name}__${seed}__${now:%Y%m%d-%H%M%S}  # task__experiment__seed__time
   sweep:
     dir: multirun/${now:%Y%m%d-%H%M%S}
-    subdir: ${name}__${seed}
+    subdir: go1__${name}__${seed}
   job:
     chdir: false
