@@ -56,11 +56,15 @@ def test_bad_config_is_a_clear_error(override, match):
         E.validate(eval_cfg(override))
 
 
-def test_missing_default_policy_is_a_clear_error(tmp_path):
+def test_default_policy_is_the_shipped_one_or_a_clear_error(tmp_path):
     if DEFAULT_POLICY.is_file():
-        pytest.skip(f"a shipped policy exists at {DEFAULT_POLICY}")
-    with pytest.raises(CheckpointError, match="checkpoint=PATH"):
-        E.evaluate(eval_cfg(f"out_dir={tmp_path}", "protocols=[ramp]"))
+        pol = load_policy(None)
+        assert pol.path == DEFAULT_POLICY and pol.cfg.name == "synloco" and pol.planner is not None
+    else:
+        with pytest.raises(CheckpointError, match="checkpoint=PATH"):
+            E.evaluate(eval_cfg(f"out_dir={tmp_path}", "protocols=[ramp]"))
+    with pytest.raises(CheckpointError, match="does not exist"):
+        load_policy(tmp_path / "missing.pt")
 
 
 def test_scenario_overrides_reach_the_simulator(checkpoint):
