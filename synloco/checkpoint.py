@@ -1,6 +1,6 @@
 """Training checkpoints: save everything an exact resume needs, load them safely.
 
-A checkpoint is a plain dict of tensors, numbers and strings, read back with
+A checkpoint (``.pt``, or gzip-compressed ``.pt.gz``) is a plain dict of tensors, numbers and strings, read back with
 ``torch.load(weights_only=True)``: networks and optimiser, learning rate,
 iteration and frame count, torch's RNG, the curriculum, the config (YAML), and
 the collector's carrier plus every robot's physics and task state, so a resumed
@@ -10,6 +10,8 @@ the experiment and the network shapes, and says what differs.
 
 from __future__ import annotations
 
+import gzip
+import io
 import os
 from pathlib import Path
 
@@ -75,7 +77,11 @@ def read_checkpoint(path) -> dict:
     if not path.is_file():
         raise CheckpointError(f"checkpoint {str(path)!r} does not exist")
     try:
-        data = torch.load(path, map_location="cpu", weights_only=True)
+        if path.suffix == ".gz":  # e.g. a resume point committed to git, gzip -k checkpoint.pt
+            with gzip.open(path, "rb") as f:
+                data = torch.load(io.BytesIO(f.read()), map_location="cpu", weights_only=True)
+        else:
+            data = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as e:  # truncated file, not a torch file, unsafe pickle
         raise CheckpointError(f"checkpoint {str(path)!r} is corrupt or not a synloco checkpoint: {e}") from e
     if not isinstance(data, dict) or data.get("format") != FORMAT:

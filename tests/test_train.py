@@ -74,10 +74,15 @@ def test_untrained_planner_plays_the_default_pose():
 
 
 def test_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path):
+    import gzip
+    import shutil
+
     full = T.train(_cfg(*TINY, "algo.iterations=4", f"run_dir={tmp_path / 'full'}"))["history"]
     T.train(_cfg(*TINY, "algo.iterations=2", f"run_dir={tmp_path / 'a'}"))
+    with open(tmp_path / "a" / "checkpoint_last.pt", "rb") as src, gzip.open(tmp_path / "a.pt.gz", "wb") as dst:
+        shutil.copyfileobj(src, dst)  # a compressed checkpoint resumes the same
     rest = T.train(_cfg(*TINY, "algo.iterations=4", f"run_dir={tmp_path / 'b'}",
-                        f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}"))["history"]
+                        f"resume={tmp_path / 'a.pt.gz'}"))["history"]
     assert [h["train/iteration"] for h in rest] == [3, 4]
     for a, b in zip(full[2:], rest):
         for key in a:
