@@ -46,6 +46,20 @@ def trot_targets(step: int, n: int) -> np.ndarray:
     return q.reshape(n, 12)
 
 
+class PhysicsTimer:
+    """Wraps a backend's ``step`` to accumulate the seconds spent inside MuJoCo."""
+
+    def __init__(self, backend):
+        self.seconds, inner = 0.0, backend.step
+
+        def step(nsub):
+            t = time.perf_counter()
+            inner(nsub)
+            self.seconds += time.perf_counter() - t
+
+        backend.step = step
+
+
 def rss_mb() -> float:
     with open("/proc/self/status") as f:
         for line in f:
@@ -65,6 +79,7 @@ class RawRunner:
         self.backend.qpos[:, 2] = self.task.spawn_height
         self.backend.forward(np.arange(n))
         self.filtered = np.tile(DEFAULT_JOINT_POS, (n, 1))
+        self.timer = PhysicsTimer(self.backend)
         self.run(10)
 
     def run(self, steps) -> float:
@@ -88,6 +103,7 @@ class EnvRunner:
         self.td = self.env.reset()
         self.mem_per_robot = (rss_mb() - before) / n
         self.n, self.s, self.gen = n, 0, torch.Generator().manual_seed(0)
+        self.timer = PhysicsTimer(self.env.backend)
         self.run(10)
 
     def run(self, steps) -> float:
@@ -136,24 +152,29 @@ def main() -> None:
         args.n, args.threads = [256], [2]
     torch.set_num_threads(1)
     print(f"{'preset':<10}{'N':>6}{'thr':>4}{'raw (a)':>10}{'env (b)':>10}{'dm (c)':>9}"
-          f"{'b/a':>7}{'b/c':>7}{'MB/robot':>10}{'blowups':>8}")
+          f"{'b/a':>7}{'b/c':>7}{'MB/robot':>10}{'blowups':>8}{'phys a':>8}{'phys b':>8}{'own b':>7}")
     for preset in args.presets:
         cfg = ModelConfig(contact=preset)
         dm_rate = {}
         for n in args.n:
             for threads in args.threads:
                 raw, env = RawRunner(cfg, n, threads), EnvRunner(cfg, n, threads)
-                ra, rb = [], []
+                ra, rb, pa, pb = [], [], [], []
                 for _ in range(args.repeats):  # interleaved: the machine's drift hits both
-                    ra.append(raw.run(args.steps))
-                    rb.append(env.run(args.steps))
+                    for runner, rates, phys in ((raw, ra, pa), (env, rb, pb)):
+                        runner.timer.seconds = 0.0
+                        rates.append(runner.run(args.steps))
+                        phys.append(runner.timer.seconds / args.steps * 1e3)  # ms per step in MuJoCo
                 a, b = float(np.median(ra)), float(np.median(rb))
+                ms_b = 1e3 * n / b  # ms per env step of the whole batch
                 if n not in dm_rate:
                     dm_rate[n] = bench_dm_serial(cfg, min(n, 256), args.dm_steps)
                 c = dm_rate[n]
                 print(f"{preset:<10}{n:>6}{threads:>4}{a:>10.0f}{b:>10.0f}{c:>9.0f}{b / a:>7.2f}"
-                      f"{b / c:>7.1f}{env.mem_per_robot:>10.3f}{env.env.num_unstable:>8d}", flush=True)
-    print("env-steps/s; (c) is serial, so it is measured on min(N, 256) envs")
+                      f"{b / c:>7.1f}{env.mem_per_robot:>10.3f}{env.env.num_unstable:>8d}"
+                      f"{np.median(pa):>8.2f}{np.median(pb):>8.2f}{ms_b - np.median(pb):>7.2f}", flush=True)
+    print("env-steps/s; (c) is serial, so it is measured on min(N, 256) envs; phys a / phys b: ms per "
+          "step inside MuJoCo in (a) / (b); own b: ms per step of (b) outside MuJoCo (task, torch, torchrl)")
 
 
 if __name__ == "__main__":

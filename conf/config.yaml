@@ -19,6 +19,12 @@ run_dir: null
 checkpoint_every: 100
 torch_threads: 2
 
+policy:
+  # Asymmetric actor-critic (not in the paper, which does not say what its critic sees):
+  # the critic also reads the trunk velocity the actor lacks, so it can value velocity
+  # tracking. [] = the symmetric critic. Valid keys: synloco.modules.policy.PRIVILEGED.
+  critic_privileged: [base_lin_vel]
+
 hydra:
   run:
     dir: runs/go1__${name}__${seed}__${now:%Y%m%d-%H%M%S}  # task__experiment__seed__time

@@ -84,3 +84,34 @@ def test_forced_blow_up_resets_only_that_robot_and_is_counted():
     assert torch.isfinite(out[K.OBSERVATION]).all()
     td = env.step(out.set("action", torch.zeros(4, 12)))["next"]
     assert not td["done"].any()
+
+
+def test_foot_target_is_fk_of_the_baseline_and_outputs_do_not_alias_state():
+    from synloco.modules.kinematics import foot_positions
+
+    env = Go1Env(num_envs=3, seed=0)
+    td = env.reset()
+    q_cpg = td[K.JOINT_BASE] + torch.tensor([0.1, 0.3, -0.2] * 4)
+    td.set(K.Q_BASE_INPUT, q_cpg).set("action", torch.zeros(3, 12))
+    nxt = env.step(td)["next"]
+    torch.testing.assert_close(nxt[K.JOINT_BASE], q_cpg)
+    torch.testing.assert_close(nxt[K.FOOT_POS_DES_B], foot_positions(q_cpg), rtol=0, atol=1e-6)
+    done = nxt["done"].clone()
+    env.task.terminated[:] = ~env.task.terminated  # the task's arrays change in place next step
+    assert torch.equal(nxt["done"], done)
+
+
+def test_collected_falls_stay_terminated_after_the_partial_reset():
+    """torchrl's collector resets fallen robots before storing the step: outputs must be copies."""
+    from torchrl.collectors import Collector
+    from torchrl.envs.utils import RandomPolicy
+
+    env = Go1Env(num_envs=8, seed=0)
+    collector = Collector(env, RandomPolicy(env.action_spec), frames_per_batch=8 * 150, total_frames=8 * 150)
+    data = next(iter(collector))
+    collector.shutdown()
+    nxt = data["next"]
+    assert nxt["done"].sum() > 5  # random actions of up to 10 x 0.25 rad: robots fall
+    assert torch.equal(nxt["terminated"], nxt["done"])  # no time limit within 150 steps
+    # the stored last step of an episode is that step, not the respawned robot
+    assert (nxt[K.BASE_HEIGHT][nxt["done"][..., 0]] < 0.3).all()

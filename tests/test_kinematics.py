@@ -72,6 +72,8 @@ def test_forward_kinematics_matches_project_go1_model():
     joints = _random_joints(100, seed=2)
     expected = _mujoco_feet_in_trunk(_project_model(), joints.numpy())
     np.testing.assert_allclose(kinematics.foot_positions(joints).numpy(), expected, rtol=0, atol=1e-6)
+    # the numpy path (the env's per-step foot-end target) against the same MuJoCo sites
+    np.testing.assert_allclose(kinematics.foot_positions(joints.double().numpy()), expected, rtol=0, atol=1e-6)
 
 
 def test_home_pose_feet():

@@ -64,6 +64,25 @@ def test_no_cpg_observation_is_smaller():
     assert sizes == {"synloco": 49 + 2 + 12, "ablation_no_cpg": 49}
 
 
+def test_critic_sees_the_trunk_velocity_the_actor_does_not():
+    from synloco.modules.policy import CRITIC_INPUT, POLICY_INPUT, make_actor_critic
+
+    widths = {}
+    for privileged in ("[base_lin_vel]", "[]"):
+        cfg = _cfg(*TINY, f"policy.critic_privileged={privileged}")
+        planner = T.make_planner(cfg)
+        env = T.make_env(cfg, planner, num_envs=2)
+        policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
+        td = critic(policy(env.reset()))
+        widths[privileged] = (td[POLICY_INPUT].shape[-1], td[CRITIC_INPUT].shape[-1])
+        if privileged != "[]":  # the last 3 critic inputs are 2 x the body-frame trunk velocity
+            torch.testing.assert_close(td[CRITIC_INPUT][:, -3:], 2.0 * td["base_lin_vel"])
+    assert widths == {"[base_lin_vel]": (63, 66), "[]": (63, 63)}
+    bad = _cfg(*TINY, "policy.critic_privileged=[base_lin_vell]")
+    with pytest.raises(ValueError, match="Unknown critic_privileged.*base_lin_vel"):
+        make_actor_critic(T.make_env(bad, None, num_envs=2), policy_config(bad.policy), None)
+
+
 def test_untrained_planner_plays_the_default_pose():
     from synloco.envs.go1_model import DEFAULT_JOINT_POS
 

@@ -23,7 +23,6 @@ from synloco import keys as K
 from synloco.envs.backends import BatchBackend
 from synloco.envs.go1_model import ModelConfig, build_scene
 from synloco.envs.task import OBS_DIM, Go1Task, TaskConfig
-from synloco.modules.kinematics import foot_positions
 
 #: every key the env writes besides the observation: (shape per robot, dtype)
 FEATURE_SPECS: dict[str, tuple[tuple[int, ...], torch.dtype]] = {
@@ -57,12 +56,12 @@ def observation_composite(batch: tuple[int, ...]) -> Composite:
     return Composite(specs, shape=batch)
 
 
-_FLOAT_KEYS = [k for k, (_, d) in FEATURE_SPECS.items() if d == torch.float32 and k != K.FOOT_POS_DES_B]
+_FLOAT_KEYS = [k for k, (_, d) in FEATURE_SPECS.items() if d == torch.float32]
 _BOOL_KEYS = [k for k, (_, d) in FEATURE_SPECS.items() if d == torch.bool]
 
 
 def features_to_tensors(task: Go1Task, obs: np.ndarray) -> dict[str, torch.Tensor]:
-    """Task arrays -> the env's output tensors (float32 / bool), FK of the baseline added.
+    """Task arrays -> the env's output tensors (float32 / bool).
 
     All float outputs are packed into one array and cast once (one pass instead of
     one per key: this is most of the env's own cost per step).
@@ -76,9 +75,8 @@ def features_to_tensors(task: Go1Task, obs: np.ndarray) -> dict[str, torch.Tenso
         shape = (OBS_DIM,) if key == K.OBSERVATION else FEATURE_SPECS[key][0]
         out[key] = chunk.reshape(n, *shape)
     for key in _BOOL_KEYS:
-        out[key] = torch.from_numpy(np.ascontiguousarray(f[key], dtype=bool).reshape(n, *FEATURE_SPECS[key][0]))
-    with torch.no_grad():
-        out[K.FOOT_POS_DES_B] = foot_positions(out[K.JOINT_BASE])
+        # a copy: the task writes its feature arrays in place at the next (partial) reset
+        out[key] = torch.from_numpy(np.array(f[key], dtype=bool).reshape(n, *FEATURE_SPECS[key][0]))
     return out
 
 
@@ -113,6 +111,7 @@ class Go1Env(EnvBase):
         batch = (num_envs,)
         self.observation_spec = observation_composite(batch)
         self.action_spec = Bounded(-action_clip, action_clip, (*batch, 12), dtype=torch.float32)
+        self._clip = float(action_clip)
         self.reward_spec = Unbounded((*batch, 1), dtype=torch.float32)
         self.done_spec = Composite(
             done=Bounded(0, 1, (*batch, 1), dtype=torch.bool),
@@ -160,9 +159,12 @@ class Go1Env(EnvBase):
         self.task.load_state_dict(state["task"])
         self._obs[...] = state["obs"]
 
-    def _outputs(self) -> TensorDict:
-        n = self.batch_size
-        return TensorDict(features_to_tensors(self.task, self._obs), batch_size=n)
+    def _outputs(self, **extra: torch.Tensor) -> TensorDict:
+        out = features_to_tensors(self.task, self._obs)
+        out.update(extra)
+        # every value was built here with the env's batch size and device: skip the
+        # per-key validation of TensorDict(...) (a quarter of the env's own time per step)
+        return TensorDict._new_unsafe(out, batch_size=self.batch_size, device=self.device)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         mask = None if tensordict is None else tensordict.get("_reset", None)
@@ -170,14 +172,11 @@ class Go1Env(EnvBase):
             np.flatnonzero(mask.reshape(-1).cpu().numpy())
         self.task.reset(ids)
         self._obs[ids] = self.task.observation(ids)
-        out = self._outputs()
         zeros = torch.zeros((*self.batch_size, 1), dtype=torch.bool)
-        out.update({"done": zeros, "terminated": zeros.clone(), "truncated": zeros.clone()})
-        return out
+        return self._outputs(done=zeros, terminated=zeros.clone(), truncated=zeros.clone())
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        clip = float(self.action_spec.space.high.max())
-        action = tensordict.get("action").detach().cpu().numpy().clip(-clip, clip)
+        action = tensordict.get("action").detach().cpu().numpy().clip(-self._clip, self._clip)
         q_base = tensordict.get(K.Q_BASE_INPUT, None)
         q_base = None if q_base is None else q_base.detach().cpu().numpy()
         time_before = self.backend.time().copy()
@@ -185,12 +184,10 @@ class Go1Env(EnvBase):
         self.backend.step(self.task_cfg.n_substeps)
         self.task.after_physics(time_before)
         self._obs[:] = self.task.observation()
-        out = self._outputs()
-        term = torch.as_tensor(self.task.terminated)[:, None]
-        trunc = torch.as_tensor(self.task.truncated)[:, None]
-        out.update({"reward": torch.zeros((*self.batch_size, 1)), "terminated": term,
-                    "truncated": trunc, "done": term | trunc})
-        return out
+        term = torch.from_numpy(self.task.terminated.copy())[:, None]
+        trunc = torch.from_numpy(self.task.truncated.copy())[:, None]
+        return self._outputs(reward=torch.zeros((*self.batch_size, 1)), terminated=term,
+                             truncated=trunc, done=term | trunc)
 
     def _set_seed(self, seed: int | None) -> None:
         self.task.seed(0 if seed is None else int(seed))

@@ -17,18 +17,15 @@ from __future__ import annotations
 import collections
 
 import numpy as np
-import torch
 from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
 from dm_control.suite import base
 from dm_env import specs
 
-from synloco import keys as K
 from synloco.envs.backends import PhysicsBackend
 from synloco.envs.go1_model import ModelConfig, build_spec
 from synloco.envs.batched import FEATURE_SPECS
 from synloco.envs.task import OBS_DIM, Go1Task, TaskConfig
-from synloco.modules.kinematics import foot_positions
 
 
 class Go1DMTask(base.Task):
@@ -81,11 +78,7 @@ class Go1DMTask(base.Task):
     def get_observation(self, physics) -> collections.OrderedDict:
         obs = collections.OrderedDict(observation=self._obs[0].copy())
         for key in FEATURE_SPECS:
-            if key == K.FOOT_POS_DES_B:
-                q = torch.as_tensor(self.task.features[K.JOINT_BASE][0], dtype=torch.float32)
-                obs[key] = foot_positions(q).numpy().astype(np.float64)
-            else:
-                obs[key] = np.asarray(self.task.features[key][0], dtype=np.float64)
+            obs[key] = np.asarray(self.task.features[key][0], dtype=np.float64)
         return obs
 
     def get_reward(self, physics) -> float:

@@ -25,6 +25,7 @@ import numpy as np
 
 from synloco import keys as K
 from synloco.envs.go1_model import DEFAULT_JOINT_POS, ModelConfig, sensor_layout, terrain_height
+from synloco.modules.kinematics import foot_positions
 
 TERMINATION_CONTACTS = ("trunk", "non_foot")
 
@@ -123,6 +124,10 @@ class Go1Task:
         self.terminated, self.truncated = np.zeros(n, bool), np.zeros(n, bool)
         self.unstable = np.zeros(n, bool)
         self.last_push = np.zeros((n, 2))  # the latest push's dv_xy [m/s], for diagnostics
+        c = task_cfg  # per-column noise bound and scale of (ang_vel 3, gravity 3, q 12, qdot 12)
+        self._noise_bound = np.repeat([c.noise_ang_vel, c.noise_gravity, c.noise_joint_pos, c.noise_joint_vel],
+                                      [3, 3, 12, 12])
+        self._noise_scale = np.repeat([c.scale_ang, 1.0, 1.0, c.scale_joint_vel], [3, 3, 12, 12])
 
     _STATE = ("commands", "filtered", "last_action", "prev_action", "q_base", "q_target",
               "last_joint_vel", "joint_acc", "air_time", "last_contact", "step_count",
@@ -191,6 +196,8 @@ class Go1Task:
 
     def _sample_commands(self, ids: np.ndarray) -> None:
         c, k = self.cfg, len(ids)
+        if not k:
+            return
         self.commands[ids] = np.stack([self.rng.uniform(*c.vx_range, k), self.rng.uniform(*c.vy_range, k),
                                        self.rng.uniform(*c.wz_range, k)], -1)
 
@@ -264,7 +271,7 @@ class Go1Task:
         feet = b.site_xpos[:, self.foot_sites] - qpos[:, None, 0:3]
         new = {
             K.COMMANDS: self.commands.copy(),
-            K.BASE_LIN_VEL: np.einsum("nij,nj->ni", rot_t, qvel[:, 0:3]),
+            K.BASE_LIN_VEL: np.matmul(rot_t, qvel[:, 0:3, None])[:, :, 0],
             K.BASE_ANG_VEL: qvel[:, 3:6].copy(),  # free joint: already in the body frame
             K.PROJECTED_GRAVITY: -rot_t[:, :, 2],
             K.BASE_HEIGHT: (qpos[:, 2] - terrain_height(self.model_cfg, qpos[:, 0:2]))[:, None],
@@ -278,7 +285,8 @@ class Go1Task:
             K.FOOT_CONTACT: contact,
             K.FOOT_FIRST_CONTACT: first,
             K.FOOT_AIR_TIME: air,
-            K.FOOT_POS_B: np.einsum("nij,nfj->nfi", rot_t, feet),
+            K.FOOT_POS_B: np.matmul(feet, rot_t.transpose(0, 2, 1)),  # R^T p per foot
+            K.FOOT_POS_DES_B: foot_positions(self.q_base),  # FK of the baseline (foot-end target)
             K.FOOT_COLLISIONS: b.sensordata[:, self.layout["foot_foot"]].sum(1, keepdims=True),
             K.PHYSICS_UNSTABLE: self.unstable[:, None].copy(),
         }
@@ -294,13 +302,11 @@ class Go1Task:
         rows = slice(None) if ids is None else np.asarray(ids)
         f = {k: v[rows] for k, v in self.features.items()}
         n = len(f[K.COMMANDS])
-
-        def noise(bound, dim):
-            return self.rng.uniform(-bound, bound, (n, dim)) if c.noise else 0.0
-
         cmd = f[K.COMMANDS] * np.array([c.scale_lin_cmd, c.scale_lin_cmd, c.scale_ang])
-        ang = (f[K.BASE_ANG_VEL] + noise(c.noise_ang_vel, 3)) * c.scale_ang
-        grav = f[K.PROJECTED_GRAVITY] + noise(c.noise_gravity, 3)
-        qpos = f[K.JOINT_POS] - self.default_q + noise(c.noise_joint_pos, 12)
-        qvel = (f[K.JOINT_VEL] + noise(c.noise_joint_vel, 12)) * c.scale_joint_vel
-        return np.concatenate([cmd, ang, grav, qpos, qvel, f[K.FOOT_CONTACT], f[K.LAST_ACTION]], 1)
+        # angular velocity, gravity, joint positions, joint velocities: one uniform draw
+        x = np.concatenate([f[K.BASE_ANG_VEL], f[K.PROJECTED_GRAVITY], f[K.JOINT_POS] - self.default_q,
+                            f[K.JOINT_VEL]], 1)
+        if c.noise:
+            x += self.rng.uniform(-1.0, 1.0, x.shape) * self._noise_bound
+        x *= self._noise_scale
+        return np.concatenate([cmd, x, f[K.FOOT_CONTACT], f[K.LAST_ACTION]], 1)

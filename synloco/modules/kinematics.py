@@ -13,6 +13,7 @@ FR, FL, RR, RL x (hip, thigh, calf) [rad].
 
 from __future__ import annotations
 
+import numpy as np
 import torch
 
 LEGS = ("FR", "FL", "RR", "RL")
@@ -31,29 +32,40 @@ HOME_POSE = (0.0, 0.9, -1.8) * 4  # Menagerie keyframe "home" [rad]
 
 def hip_positions(dtype=torch.float32, device=None) -> torch.Tensor:
     """Hip (abduction) joint positions in the trunk frame, (4, 3) [m]."""
-    return torch.tensor(
-        [[sx * HIP_X, sy * HIP_Y, 0.0] for sx, sy in zip(LEG_SIGN_X, LEG_SIGN_Y)], dtype=dtype, device=device
-    )
+    return torch.tensor(_HIPS, dtype=dtype, device=device)
 
 
 def _lateral(like: torch.Tensor) -> torch.Tensor:
     """Hip -> thigh lateral offset per leg, shape (4,) [m]."""
-    return torch.tensor([sy * THIGH_Y for sy in LEG_SIGN_Y], dtype=like.dtype, device=like.device)
+    return torch.tensor(_LATERAL, dtype=like.dtype, device=like.device)
 
 
-def foot_positions(q: torch.Tensor) -> torch.Tensor:
-    """Forward kinematics: joints (..., 12) -> foot centres (..., 4, 3) in the trunk frame [m]."""
+_HIPS = [[sx * HIP_X, sy * HIP_Y, 0.0] for sx, sy in zip(LEG_SIGN_X, LEG_SIGN_Y)]
+_LATERAL = [sy * THIGH_Y for sy in LEG_SIGN_Y]
+_HIPS_NP, _LATERAL_NP = np.array(_HIPS), np.array(_LATERAL)
+
+
+def foot_positions(q):
+    """Forward kinematics: joints (..., 12) -> foot centres (..., 4, 3) in the trunk frame [m].
+
+    ``q`` is a torch tensor (differentiable, for behaviour cloning) or a numpy
+    array (float64, what the env's task computes each step for the foot-end
+    reward's target); the same lines serve both.
+    """
     if q.shape[-1] != 12:
         raise ValueError(f"expected 12 joint angles in the last dim, got shape {tuple(q.shape)}")
+    if isinstance(q, torch.Tensor):
+        xp, hips, d = torch, hip_positions(q.dtype, q.device), _lateral(q)
+    else:
+        xp, hips, d = np, _HIPS_NP, _LATERAL_NP
     q = q.reshape(*q.shape[:-1], 4, 3)
-    hip, thigh, calf = q.unbind(-1)
+    hip, thigh, calf = q[..., 0], q[..., 1], q[..., 2]
     # sagittal plane of the leg (thigh frame): Ry(thigh) [(0,0,-l1) + Ry(calf) (0,0,-l2)]
-    x = -THIGH_LENGTH * torch.sin(thigh) - CALF_LENGTH * torch.sin(thigh + calf)
-    z = -THIGH_LENGTH * torch.cos(thigh) - CALF_LENGTH * torch.cos(thigh + calf)
-    d = _lateral(q)
-    c, s = torch.cos(hip), torch.sin(hip)
-    foot = torch.stack((x, c * d - s * z, s * d + c * z), dim=-1)  # Rx(hip) (x, d, z)
-    return foot + hip_positions(q.dtype, q.device)
+    x = -THIGH_LENGTH * xp.sin(thigh) - CALF_LENGTH * xp.sin(thigh + calf)
+    z = -THIGH_LENGTH * xp.cos(thigh) - CALF_LENGTH * xp.cos(thigh + calf)
+    c, s = xp.cos(hip), xp.sin(hip)
+    foot = xp.stack((x, c * d - s * z, s * d + c * z), axis=-1)  # Rx(hip) (x, d, z)
+    return foot + hips
 
 
 def inverse_kinematics(feet: torch.Tensor) -> torch.Tensor:

@@ -27,7 +27,11 @@ from synloco.modules.cpg_network import CPGNetwork
 from synloco.modules.planner import GaitPlanner
 
 POLICY_INPUT = "policy_input"
+CRITIC_INPUT = "critic_input"
 PLANNER_SIGNALS = ("oscillator", "q_cpg")
+# Privileged inputs the critic may see on top of the actor's (asymmetric actor-critic,
+# not in the paper): env key -> scale. The actor never sees them (SPEC Sec. 4).
+PRIVILEGED = {K.BASE_LIN_VEL: 2.0, K.BASE_HEIGHT: 1.0, K.FOOT_AIR_TIME: 1.0}
 
 
 @dataclasses.dataclass
@@ -39,6 +43,8 @@ class PolicyConfig:
     activation: str = "elu"
     init_noise_std: float = 1.0  # initial action std (rsl_rl's value)
     planner_signal: tuple[str, ...] = PLANNER_SIGNALS  # what of the planner the networks see
+    # extra keys for the critic only (PRIVILEGED); () = the paper's symmetric critic
+    critic_privileged: tuple[str, ...] = ()
 
 
 ACTIVATIONS = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
@@ -64,23 +70,29 @@ class PlannerReadout(TensorDictModuleBase):
 
 
 class PolicyInput(TensorDictModuleBase):
-    """Concatenates the env's observation with the configured planner signals."""
+    """Concatenates the env's observation, the planner signals and (critic) privileged keys."""
 
-    def __init__(self, signals: Sequence[str]):
+    def __init__(self, signals: Sequence[str], privileged: Sequence[str] = (), out_key: str = POLICY_INPUT):
         super().__init__()
         bad = [s for s in signals if s not in PLANNER_SIGNALS]
         if bad:
             raise ValueError(f"Unknown planner_signal {bad}; valid choices: {list(PLANNER_SIGNALS)}")
-        self.signals = tuple(signals)
-        self.in_keys = [K.OBSERVATION] + [K.CPG_SIGNAL if s == "oscillator" else K.Q_CPG for s in signals]
-        self.out_keys = [POLICY_INPUT]
+        bad = [k for k in privileged if k not in PRIVILEGED]
+        if bad:
+            raise ValueError(f"Unknown critic_privileged {bad}; valid choices: {list(PRIVILEGED)}")
+        self.signals, self.privileged = tuple(signals), tuple(privileged)
+        self.in_keys = [K.OBSERVATION] + [K.CPG_SIGNAL if s == "oscillator" else K.Q_CPG for s in signals] \
+            + list(self.privileged)
+        self.out_keys = [out_key]
         self.register_buffer("default_q", torch.as_tensor(DEFAULT_JOINT_POS, dtype=torch.float32))
 
     def forward(self, td: TensorDictBase) -> TensorDictBase:
         parts = [td.get(K.OBSERVATION)]
         for s in self.signals:
             parts.append(td.get(K.CPG_SIGNAL) if s == "oscillator" else td.get(K.Q_CPG) - self.default_q)
-        td.set(POLICY_INPUT, torch.cat(parts, -1))
+        for k in self.privileged:
+            parts.append(td.get(k).to(torch.float32) * PRIVILEGED[k])
+        td.set(self.out_keys[0], torch.cat(parts, -1))
         return td
 
 
@@ -125,10 +137,12 @@ def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
         TensorDictSequential(*prefix, to_input, dist_params),
         in_keys=["loc", "scale"], out_keys=["action"], spec=env.action_spec,
         distribution_class=IndependentNormal, return_log_prob=True)
+    to_critic_input = PolicyInput(signals, cfg.critic_privileged, out_key=CRITIC_INPUT)
+    n_critic_in = to_critic_input(probe).get(CRITIC_INPUT).shape[-1]
     value_net = _mlp(1, cfg.critic_hidden, cfg.activation)
-    value_net(torch.zeros(1, n_in))
-    critic = TensorDictSequential(*prefix, to_input,
-                                  ValueOperator(value_net, in_keys=[POLICY_INPUT]))
+    value_net(torch.zeros(1, n_critic_in))
+    critic = TensorDictSequential(*prefix, to_critic_input,
+                                  ValueOperator(value_net, in_keys=[CRITIC_INPUT]))
     if planner is None:
         policy = actor
     else:
