@@ -158,8 +158,18 @@ def iteration_metrics(data: TensorDict, term_names) -> dict[str, float]:
     cmd, vel = nxt[K.COMMANDS], nxt[K.BASE_LIN_VEL]
     m["train/lin_vel_error"] = _mean((cmd[..., :2] - vel[..., :2]).norm(dim=-1))
     m["train/ang_vel_error"] = _mean((cmd[..., 2] - nxt[K.BASE_ANG_VEL][..., 2]).abs())
+    # command response: least-squares slope of v_x on v*_x over the batch (1 = follows, 0 = ignores)
+    m["train/vx_command_slope"] = command_slope(cmd[..., 0], vel[..., 0])
     m["train/physics_unstable"] = int(nxt[K.PHYSICS_UNSTABLE].sum())
     return m
+
+
+def command_slope(command: torch.Tensor, response: torch.Tensor) -> float:
+    """Least-squares slope of ``response`` on ``command`` (NaN when the command does not vary)."""
+    c, r = command.reshape(-1).double(), response.reshape(-1).double()
+    c = c - c.mean()
+    var = float((c * c).sum())
+    return float((c * (r - r.mean())).sum()) / var if var > 0 else float("nan")
 
 
 def run_name(cfg: DictConfig) -> str:

@@ -1,6 +1,7 @@
 """Training: every experiment composes and trains a few iterations; resume is exact."""
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -43,7 +44,8 @@ def test_experiment_composes_instantiates_and_trains(experiment, tmp_path):
     assert len(hist) == 2 and summary["frames"] == 2 * 8 * 8
     for name in OmegaConf.to_container(cfg.reward.terms):
         assert f"reward/{name}" in hist[-1]
-    for key in ("train/lr", "train/kl", "train/loss_objective", "time/collect_fps", "train/lin_vel_error"):
+    for key in ("train/lr", "train/kl", "train/loss_objective", "time/collect_fps", "train/lin_vel_error",
+                "train/vx_command_slope"):
         assert torch.isfinite(torch.tensor(hist[-1][key])), key
     assert (tmp_path / "checkpoint_last.pt").is_file() and (tmp_path / "config.yaml").is_file()
     assert len((tmp_path / "metrics.jsonl").read_text().splitlines()) == 2
@@ -62,6 +64,13 @@ def test_no_cpg_observation_is_smaller():
         sizes[exp] = td[POLICY_INPUT].shape[-1]
         assert td["action"].shape == (2, 12)
     assert sizes == {"synloco": 49 + 2 + 12, "ablation_no_cpg": 49}
+
+
+def test_command_slope_by_hand():
+    cmd = torch.tensor([-1.0, 0.0, 1.0, 2.0])
+    assert T.command_slope(cmd, 0.5 * cmd + 3.0) == pytest.approx(0.5)
+    assert T.command_slope(cmd, torch.tensor([1.0, -1.0, -1.0, 1.0])) == pytest.approx(0.0)  # ignores it
+    assert math.isnan(T.command_slope(torch.ones(4), cmd))
 
 
 def test_critic_sees_the_trunk_velocity_the_actor_does_not():
