@@ -149,6 +149,10 @@ class DeployablePolicy(nn.Module):
     @classmethod
     def from_loaded(cls, pol, batch_size: int = 1) -> "DeployablePolicy":
         """The deployable module of a :class:`synloco.policy_io.LoadedPolicy` (weights copied)."""
+        extra = list(pol.cfg.policy.get("actor_privileged", []) or [])
+        if extra:
+            raise ValueError(f"this policy's actor reads simulator-only keys {extra} "
+                             "(policy.actor_privileged); a deployable module needs an estimator for them")
         head = next((m for m in pol.actor.modules() if isinstance(m, GaussianHead)), None)
         if head is None:
             raise TypeError("the policy's actor has no GaussianHead: not a synloco.train checkpoint")

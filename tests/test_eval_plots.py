@@ -51,6 +51,8 @@ def test_every_plot_writes_a_png(rollout, tmp_path):
         plots.plot_foot_trajectories_xz(actual, tmp_path / "xz_plain.png"),
         plots.plot_foot_path_3d(actual[:, 3], tmp_path / "sub" / "rl_3d.png", foot_pos_des=desired[:, 3]),
         plots.plot_learning_curves(curves, tmp_path / "curves.png", ylabel="mean tracking reward"),
+        plots.plot_learning_panels({"tracking": curves, "episode length": curves, "slope": curves},
+                                   tmp_path / "panels.png"),
     ]
     for path in paths:
         assert_png(path)
@@ -63,6 +65,8 @@ def test_plots_reject_bad_shapes(tmp_path):
         plots.plot_velocity_tracking(np.arange(5), np.zeros(5), np.zeros((2, 4)), tmp_path / "x.png")
     with pytest.raises(ValueError, match="empty"):
         plots.plot_learning_curves({}, tmp_path / "x.png", ylabel="y")
+    with pytest.raises(ValueError, match="empty panel"):
+        plots.plot_learning_panels({"tracking": {}}, tmp_path / "x.png")
 
 
 def test_trunk_table_files_show_ours_beside_paper(tmp_path):

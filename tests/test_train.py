@@ -87,6 +87,13 @@ def test_critic_sees_the_trunk_velocity_the_actor_does_not():
         if privileged != "[]":  # the last 3 critic inputs are 2 x the body-frame trunk velocity
             torch.testing.assert_close(td[CRITIC_INPUT][:, -3:], 2.0 * td["base_lin_vel"])
     assert widths == {"[base_lin_vel]": (63, 66), "[]": (63, 63)}
+    cfg = _cfg("+experiment=synloco_linvel", *TINY)  # the actor reads it too (not the paper's policy)
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner, num_envs=2)
+    policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
+    td = critic(policy(env.reset()))
+    assert (td[POLICY_INPUT].shape[-1], td[CRITIC_INPUT].shape[-1]) == (66, 66)
+    torch.testing.assert_close(td[POLICY_INPUT][:, -3:], 2.0 * td["base_lin_vel"])
     bad = _cfg(*TINY, "policy.critic_privileged=[base_lin_vell]")
     with pytest.raises(ValueError, match="Unknown critic_privileged.*base_lin_vel"):
         make_actor_critic(T.make_env(bad, None, num_envs=2), policy_config(bad.policy), None)

@@ -49,6 +49,7 @@ from synloco.eval.plots import (
     plot_foot_path_3d,
     plot_foot_trajectories_xz,
     plot_learning_curves,
+    plot_learning_panels,
     plot_velocity_tracking,
 )
 from synloco.eval.report import Section, markdown_table, write_report, write_trunk_table
@@ -79,6 +80,7 @@ __all__ = [
     "plot_foot_path_3d",
     "plot_foot_trajectories_xz",
     "plot_learning_curves",
+    "plot_learning_panels",
     "plot_velocity_tracking",
     "ramp_command",
     "stance_slip",

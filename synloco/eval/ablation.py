@@ -20,12 +20,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from synloco.eval.plots import plot_learning_curves
+from synloco.eval.plots import plot_learning_panels
 
 CURVES = {  # metric key -> y label
     "reward/tracking_lin_vel": "tracking_lin_vel term (per step)",
     "train/episode_length": "episode length (steps)",
     "train/lin_vel_error": "|v*_xy - v_xy| (m/s)",
+    "train/vx_command_slope": "command response: slope of v_x on v*_x",
 }
 
 
@@ -57,7 +58,7 @@ def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, windo
         runs[name].append(series)
     budget = budget or min(s["train/frames"][-1] for group in runs.values() for s in group)
     grid = np.linspace(0, budget, 200)
-    summary, paths = {"budget_frames": float(budget), "experiments": {}}, {}
+    summary, panels = {"budget_frames": float(budget), "experiments": {}}, {}
     for key, label in CURVES.items():
         curves = {}
         for name, group in runs.items():
@@ -71,10 +72,10 @@ def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, windo
             final = np.array([y[-1] for y in ys])
             summary["experiments"].setdefault(name, {"seeds": len(group)})[key] = {
                 "mean": float(final.mean()), "std": float(final.std())}
-        slug = key.split("/")[-1]
-        paths[key] = plot_learning_curves(curves, out / f"learning_{slug}.png", ylabel=label,
-                                          title=f"{label} at an equal budget of {budget / 1e6:.1f} M env steps")
-    summary["plots"] = {k: str(p) for k, p in paths.items()}
+        panels[label] = curves
+    path = plot_learning_panels(panels, out / "learning_curves.png",
+                                title=f"Learning curves at an equal budget of {budget / 1e6:.1f} M env steps")
+    summary["plot"] = str(path)
     out.mkdir(parents=True, exist_ok=True)
     (out / "ablation.json").write_text(json.dumps(summary, indent=2))
     return summary

@@ -148,6 +148,20 @@ def plot_foot_path_3d(
     return _save(fig, path)
 
 
+def _draw_curves(ax, curves, ylabel: str, title: str) -> None:
+    for k, (label, (steps, values)) in enumerate(curves.items()):
+        steps = _check(f"steps of {label!r}", np.asarray(steps, dtype=np.float64), (None,))
+        vals = _check(f"values of {label!r}", np.atleast_2d(np.asarray(values, dtype=np.float64)), (None, steps.size))
+        mean, std = mean_std_over_repeats(vals)
+        ax.plot(steps, mean, f"C{k}-", lw=1.5, label=f"{label} ({vals.shape[0]} seeds)")
+        ax.fill_between(steps, mean - std, mean + std, color=f"C{k}", alpha=0.2, lw=0)
+    ax.set_xlabel("env steps")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+
+
 def plot_learning_curves(
     curves: Mapping[str, tuple[Sequence[float], Sequence[Sequence[float]]]],
     path: str | Path,
@@ -161,16 +175,26 @@ def plot_learning_curves(
     if not curves:
         raise ValueError("curves is empty: give at least one experiment")
     fig = Figure(figsize=(7, 4), layout="constrained")
-    ax = fig.subplots()
-    for k, (label, (steps, values)) in enumerate(curves.items()):
-        steps = _check(f"steps of {label!r}", np.asarray(steps, dtype=np.float64), (None,))
-        vals = _check(f"values of {label!r}", np.atleast_2d(np.asarray(values, dtype=np.float64)), (None, steps.size))
-        mean, std = mean_std_over_repeats(vals)
-        ax.plot(steps, mean, f"C{k}-", lw=1.5, label=f"{label} ({vals.shape[0]} seeds)")
-        ax.fill_between(steps, mean - std, mean + std, color=f"C{k}", alpha=0.2, lw=0)
-    ax.set_xlabel("env steps")
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    _draw_curves(fig.subplots(), curves, ylabel, title)
+    return _save(fig, path)
+
+
+def plot_learning_panels(
+    panels: Mapping[str, Mapping[str, tuple[Sequence[float], Sequence[Sequence[float]]]]],
+    path: str | Path,
+    title: str = "Learning curves",
+) -> Path:
+    """Several metrics in one figure, one panel each: ``panels`` maps a y label to curves as
+    :func:`plot_learning_curves` takes them."""
+    if not panels or not all(panels.values()):
+        raise ValueError("panels is empty or has an empty panel: give at least one experiment per panel")
+    cols = min(2, len(panels))
+    rows = -(-len(panels) // cols)
+    fig = Figure(figsize=(6 * cols, 3.6 * rows), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(rows, cols)).ravel()
+    for ax, (ylabel, curves) in zip(axes, panels.items()):
+        _draw_curves(ax, curves, ylabel, ylabel)
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
+    fig.suptitle(title)
     return _save(fig, path)

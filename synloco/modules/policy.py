@@ -45,6 +45,9 @@ class PolicyConfig:
     planner_signal: tuple[str, ...] = PLANNER_SIGNALS  # what of the planner the networks see
     # extra keys for the critic only (PRIVILEGED); () = the paper's symmetric critic
     critic_privileged: tuple[str, ...] = ()
+    # extra keys for the actor too (PRIVILEGED): NOT the paper's policy, which lacks the trunk
+    # velocity on purpose (SPEC Sec. 4); a sim-only variant, as it needs a velocity estimate on a robot
+    actor_privileged: tuple[str, ...] = ()
 
 
 ACTIVATIONS = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
@@ -123,7 +126,7 @@ def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
     so they see the same input on collected data).
     """
     signals = cfg.planner_signal if planner is not None else ()
-    to_input = PolicyInput(signals)
+    to_input = PolicyInput(signals, cfg.actor_privileged)
     probe = env.fake_tensordict()
     if planner is not None:
         PlannerReadout(planner.network)(probe)
@@ -137,7 +140,9 @@ def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
         TensorDictSequential(*prefix, to_input, dist_params),
         in_keys=["loc", "scale"], out_keys=["action"], spec=env.action_spec,
         distribution_class=IndependentNormal, return_log_prob=True)
-    to_critic_input = PolicyInput(signals, cfg.critic_privileged, out_key=CRITIC_INPUT)
+    critic_extra = tuple(cfg.actor_privileged) + tuple(k for k in cfg.critic_privileged
+                                                       if k not in cfg.actor_privileged)
+    to_critic_input = PolicyInput(signals, critic_extra, out_key=CRITIC_INPUT)
     n_critic_in = to_critic_input(probe).get(CRITIC_INPUT).shape[-1]
     value_net = _mlp(1, cfg.critic_hidden, cfg.activation)
     value_net(torch.zeros(1, n_critic_in))
