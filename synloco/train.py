@@ -282,6 +282,7 @@ def train(cfg: DictConfig) -> dict:
         progress.set_postfix(ret=f"{metrics.get('train/episode_return', float('nan')):.2f}",
                              len=f"{metrics.get('train/episode_length', float('nan')):.0f}",
                              track=f"{metrics.get('reward/tracking_lin_vel', float('nan')):.2f}",
+                             resp=f"{metrics.get('train/vx_command_slope', float('nan')):.2f}",
                              fps=f"{frames_per_batch / (t_collect + t_update):.0f}")
         progress.update(1)
         periodic = cfg.checkpoint_every and it % cfg.checkpoint_every == 0
