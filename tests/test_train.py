@@ -97,6 +97,9 @@ def test_critic_sees_the_trunk_velocity_the_actor_does_not():
     bad = _cfg(*TINY, "policy.critic_privileged=[base_lin_vell]")
     with pytest.raises(ValueError, match="Unknown critic_privileged.*base_lin_vel"):
         make_actor_critic(T.make_env(bad, None, num_envs=2), policy_config(bad.policy), None)
+    bad = _cfg(*TINY, "policy.actor_privileged=[base_lin_vell]")
+    with pytest.raises(ValueError, match="Unknown actor_privileged.*base_lin_vel"):
+        make_actor_critic(T.make_env(bad, None, num_envs=2), policy_config(bad.policy), None)
 
 
 def test_untrained_planner_plays_the_default_pose():

@@ -30,6 +30,12 @@ JOINT_UPPER = (0.863, 4.501, -0.888) * 4  # [rad]
 HOME_POSE = (0.0, 0.9, -1.8) * 4  # Menagerie keyframe "home" [rad]
 
 
+# hip joint positions (4, 3) and hip -> thigh lateral offsets (4,) [m], as lists and float64 arrays
+_HIPS = [[sx * HIP_X, sy * HIP_Y, 0.0] for sx, sy in zip(LEG_SIGN_X, LEG_SIGN_Y)]
+_LATERAL = [sy * THIGH_Y for sy in LEG_SIGN_Y]
+_HIPS_NP, _LATERAL_NP = np.array(_HIPS), np.array(_LATERAL)
+
+
 def hip_positions(dtype=torch.float32, device=None) -> torch.Tensor:
     """Hip (abduction) joint positions in the trunk frame, (4, 3) [m]."""
     return torch.tensor(_HIPS, dtype=dtype, device=device)
@@ -38,11 +44,6 @@ def hip_positions(dtype=torch.float32, device=None) -> torch.Tensor:
 def _lateral(like: torch.Tensor) -> torch.Tensor:
     """Hip -> thigh lateral offset per leg, shape (4,) [m]."""
     return torch.tensor(_LATERAL, dtype=like.dtype, device=like.device)
-
-
-_HIPS = [[sx * HIP_X, sy * HIP_Y, 0.0] for sx, sy in zip(LEG_SIGN_X, LEG_SIGN_Y)]
-_LATERAL = [sy * THIGH_Y for sy in LEG_SIGN_Y]
-_HIPS_NP, _LATERAL_NP = np.array(_HIPS), np.array(_LATERAL)
 
 
 def foot_positions(q):

@@ -73,16 +73,20 @@ class PlannerReadout(TensorDictModuleBase):
 
 
 class PolicyInput(TensorDictModuleBase):
-    """Concatenates the env's observation, the planner signals and (critic) privileged keys."""
+    """Concatenates the env's observation, the planner signals and privileged keys (:data:`PRIVILEGED`).
 
-    def __init__(self, signals: Sequence[str], privileged: Sequence[str] = (), out_key: str = POLICY_INPUT):
+    ``option`` names the config field the privileged keys came from, for the error message.
+    """
+
+    def __init__(self, signals: Sequence[str], privileged: Sequence[str] = (), out_key: str = POLICY_INPUT,
+                 option: str = "actor_privileged"):
         super().__init__()
         bad = [s for s in signals if s not in PLANNER_SIGNALS]
         if bad:
             raise ValueError(f"Unknown planner_signal {bad}; valid choices: {list(PLANNER_SIGNALS)}")
         bad = [k for k in privileged if k not in PRIVILEGED]
         if bad:
-            raise ValueError(f"Unknown critic_privileged {bad}; valid choices: {list(PRIVILEGED)}")
+            raise ValueError(f"Unknown {option} {bad}; valid choices: {list(PRIVILEGED)}")
         self.signals, self.privileged = tuple(signals), tuple(privileged)
         self.in_keys = [K.OBSERVATION] + [K.CPG_SIGNAL if s == "oscillator" else K.Q_CPG for s in signals] \
             + list(self.privileged)
@@ -142,7 +146,7 @@ def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
         distribution_class=IndependentNormal, return_log_prob=True)
     critic_extra = tuple(cfg.actor_privileged) + tuple(k for k in cfg.critic_privileged
                                                        if k not in cfg.actor_privileged)
-    to_critic_input = PolicyInput(signals, critic_extra, out_key=CRITIC_INPUT)
+    to_critic_input = PolicyInput(signals, critic_extra, out_key=CRITIC_INPUT, option="critic_privileged")
     n_critic_in = to_critic_input(probe).get(CRITIC_INPUT).shape[-1]
     value_net = _mlp(1, cfg.critic_hidden, cfg.activation)
     value_net(torch.zeros(1, n_critic_in))
