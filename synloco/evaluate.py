@@ -81,6 +81,8 @@ class Scenario:
     vx: float = 0.5  # forward command [m/s]
     model: Dict[str, Any] = field(default_factory=dict)  # ModelConfig fields
     task: Dict[str, Any] = field(default_factory=dict)  # TaskConfig fields
+    duration_s: Optional[float] = None  # None: durations.robustness; quick mode always uses the quick one
+    num_robots: Optional[int] = None  # None: the config's num_robots
 
 
 @dataclass
@@ -142,6 +144,12 @@ def validate(cfg) -> None:
     if d.discard >= min(d.fixed, d.robustness):
         raise ValueError(f"discard ({d.discard} s) must be shorter than the fixed ({d.fixed} s) "
                          f"and robustness ({d.robustness} s) runs")
+    for name, sc in robustness_scenarios(cfg).items():
+        if sc.duration_s is not None and not sc.duration_s > d.discard:
+            raise ValueError(f"robustness.{name}.duration_s ({sc.duration_s!r}) must be longer than "
+                             f"discard ({d.discard} s)")
+        if sc.num_robots is not None and sc.num_robots < 1:
+            raise ValueError(f"robustness.{name}.num_robots must be >= 1, got {sc.num_robots!r}")
 
 
 def durations(cfg) -> Durations:
@@ -514,23 +522,27 @@ def robustness_protocol(ctx: Context) -> dict:
     d, n = ctx.d, int(ctx.cfg.num_robots)
     results = {}
     for name, sc in robustness_scenarios(ctx.cfg).items():
-        env = make_protocol_env(ctx.pol, ctx.cfg, n, model=sc.model, task=sc.task)
+        robots = n if sc.num_robots is None else int(sc.num_robots)
+        seconds = d.robustness if sc.duration_s is None or ctx.cfg.quick else float(sc.duration_s)
+        env = make_protocol_env(ctx.pol, ctx.cfg, robots, model=sc.model, task=sc.task)
         cmd = np.array([sc.vx, 0.0, 0.0])
-        r = run_rollout(ctx.pol, env, lambda k: cmd, ctx.steps(d.robustness), ctx.steps(d.settle))
+        r = run_rollout(ctx.pol, env, lambda k: cmd, ctx.steps(seconds), ctx.steps(d.settle))
         t = forward_tracking(r.after(d.discard))
         results[name] = {"vx_command": sc.vx, "survival_rate": M.survival_rate(~r.alive),
                          "tracking_error": t["mae"], "mean_velocity": t["mean"], "velocity_std": t["std"],
-                         "model": dict(sc.model), "task": dict(sc.task)}
+                         "robots": robots, "duration_s": seconds, "model": dict(sc.model), "task": dict(sc.task)}
     rows = [[name, f"{res['vx_command']:g}", f"{res['survival_rate']:.0%}", res["tracking_error"],
-             res["mean_velocity"], _describe(res["model"], res["task"])] for name, res in results.items()]
+             res["mean_velocity"], f"{res['robots']} x {res['duration_s']:g} s",
+             _describe(res["model"], res["task"])] for name, res in results.items()]
     ctx.sections.append(Section(
         "Robustness",
-        f"{n} robots per scenario, {d.robustness:g} s, tracking over the last {d.robustness - d.discard:g} s. "
+        f"{n} robots per scenario, {d.robustness:g} s, unless the row says otherwise; tracking after the first "
+        f"{d.discard:g} s. "
         "Slopes: the robot walks +x, so +deg is uphill. The paper's payload is 11 kg (4.5 kg under and 6.5 kg "
         "on top of the trunk) at 0.8 m/s, far beyond the +-1 kg trained; `menagerie` is the other contact "
         "preset (sim-to-sim).",
         tables=[markdown_table(["scenario", "v*_x (m/s)", "survival", "v_x abs. error (m/s)", "v_x mean (m/s)",
-                                "changes"], rows)]))
+                                "robots x time", "changes"], rows)]))
     return results
 
 

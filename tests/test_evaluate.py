@@ -45,12 +45,16 @@ def test_config_composes_with_the_paper_protocols():
     assert scenarios["slope_up_10deg"].model["slope_deg"] == 10.0
     assert scenarios["slope_down_10deg"].model["slope_deg"] == -10.0
     assert scenarios["friction_0.3"].task == {"randomize": False}
+    pushes = scenarios["training_pushes"]  # issue 8's fall target: the training push, 20 s episodes
+    assert (pushes.duration_s, pushes.task["push_interval_s"], pushes.task["push_max_vel"]) == (20.0, 15.0, 1.8)
     assert E.durations(cfg).fixed < E.durations(eval_cfg("quick=false")).fixed
 
 
 @pytest.mark.parametrize("override, match", [("protocols=[ramp,walk]", "Unknown protocols"),
                                              ("num_robots=0", "num_robots"),
-                                             ("quick_durations.discard=5.0", "discard")])
+                                             ("quick_durations.discard=5.0", "discard"),
+                                             ("robustness.nominal.duration_s=0.1", "nominal.duration_s"),
+                                             ("robustness.pushes.num_robots=0", "pushes.num_robots")])
 def test_bad_config_is_a_clear_error(override, match):
     with pytest.raises(ValueError, match=match):
         E.validate(eval_cfg(override))
