@@ -57,6 +57,10 @@ class PPOConfig:
     clip_epsilon: float = 0.2
     value_coef: float = 1.0
     max_grad_norm: float = 1.0
+    # Cap on the actor's state-independent std, applied after every optimiser step and on resume
+    # (None: free, as rsl_rl). Training acts with the noise and deployment without it, so a large
+    # std lets the mean drift from what the noiseless robot needs; a cap narrows that gap.
+    noise_std_max: Optional[float] = None
 
 
 @dataclass
@@ -113,6 +117,9 @@ def validate(cfg) -> None:
         raise ValueError(f"Unknown logger.mode {cfg.logger.mode!r}; valid choices: ['online', 'offline', 'disabled']")
     if cfg.reward is None or "terms" not in cfg.reward:
         raise ValueError("reward config has no 'terms'; pick one of conf/reward/*.yaml, e.g. reward=synloco")
+    cap = cfg.algo.get("noise_std_max")
+    if cap is not None and not cap > 0:
+        raise ValueError(f"algo.noise_std_max must be > 0 or null, got {cap!r}")
 
 
 def model_config(node) -> ModelConfig:

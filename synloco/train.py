@@ -140,6 +140,13 @@ class GracefulStop:
             signal.signal(sig, handler)
 
 
+def cap_std(head: GaussianHead, std_max: float | None) -> None:
+    """Clamp the state-independent action std to at most ``std_max`` (``algo.noise_std_max``; None: free)."""
+    if std_max is not None:
+        with torch.no_grad():
+            head.log_std.clamp_(max=math.log(std_max))
+
+
 def _mean(x: torch.Tensor) -> float:
     return float(x.float().mean()) if x.numel() else float("nan")
 
@@ -210,6 +217,8 @@ def train(cfg: DictConfig) -> dict:
         curriculum = ImpulseCurriculum(**ckpt["curriculum"])
     if cfg.curriculum.enabled:
         env.base_env.task.set_push(curriculum.interval_s, curriculum.max_vel)
+    head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
+    cap_std(head, algo.noise_std_max)  # before the first collection (a resumed run may start above the cap)
 
     frames_per_batch = algo.num_envs * algo.steps_per_env
     remaining = algo.iterations - start_iter
@@ -224,7 +233,6 @@ def train(cfg: DictConfig) -> dict:
         torch.set_rng_state(ckpt["torch_rng"])
 
     term_names = next(t for t in env.transform if isinstance(t, RewardComposer)).terms
-    head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
     logger = _make_logger(cfg, run_dir)
     history: list[dict] = []
     progress = _progress(cfg, start_iter, algo.iterations)
@@ -257,6 +265,7 @@ def train(cfg: DictConfig) -> dict:
                     for g in optim.param_groups:
                         g["lr"] = lr
                 optim.step()
+                cap_std(head, algo.noise_std_max)
                 for k in ("loss_objective", "loss_critic", "loss_entropy"):
                     stats[k] += float(losses[k].detach())
                 stats["kl"] += kl

@@ -128,6 +128,14 @@ def test_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path):
                 assert a[key] == b[key] or (a[key] != a[key] and b[key] != b[key]), key
 
 
+def test_noise_std_cap_holds_from_the_first_collection(tmp_path):
+    hist = T.train(_cfg(*TINY, "algo.noise_std_max=0.4", "algo.entropy_coef=1.0", f"run_dir={tmp_path}"))["history"]
+    # the init std is 1.0 and a strong entropy bonus pushes it up: the cap alone holds it at 0.4
+    assert [h["train/action_std"] for h in hist] == pytest.approx([0.4, 0.4], abs=1e-6)
+    with pytest.raises(ValueError, match="noise_std_max"):
+        T.train(_cfg(*TINY, "algo.noise_std_max=0.0", f"run_dir={tmp_path}"))
+
+
 def test_adaptive_lr_rule():
     algo = OmegaConf.create({"desired_kl": 0.01, "lr_min": 1e-5, "lr_max": 1e-2})
     assert T.adapt_lr(1e-3, 0.03, algo) == pytest.approx(1e-3 / 1.5)

@@ -13,3 +13,4 @@ entropy_coef: 0.01
 clip_epsilon: 0.2
 value_coef: 1.0
 max_grad_norm: 1.0
+noise_std_max: null  # cap on the action std (None: free, as rsl_rl)
