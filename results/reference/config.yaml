@@ -1,7 +1,7 @@
 name: synloco
 seed: 0
-resume: runs/fix_s0/checkpoint_last.pt
-run_dir: runs/fix_s0
+resume: runs/joy_it4855.pt
+run_dir: runs/joy_s0
 checkpoint_every: 100
 torch_threads: 2
 env:
@@ -31,11 +31,11 @@ env:
     action_scale: 0.25
     filter_alpha: 0.7
     vx_range:
-    - -1.0
+    - 0.0
     - 1.0
     vy_range:
-    - -1.0
-    - 1.0
+    - 0.0
+    - 0.0
     wz_range:
     - -1.0
     - 1.0
@@ -119,7 +119,7 @@ algo:
   steps_per_env: 24
   num_minibatches: 4
   epochs: 5
-  iterations: 20000
+  iterations: 5400
   lr: 0.001
   adaptive_lr: true
   desired_kl: 0.01
@@ -127,12 +127,13 @@ algo:
   lr_max: 0.01
   gamma: 0.99
   lmbda: 0.95
-  entropy_coef: 0.01
+  entropy_coef: 0.001
   clip_epsilon: 0.2
   value_coef: 1.0
   max_grad_norm: 1.0
+  noise_std_max: 0.3
 curriculum:
-  enabled: true
+  enabled: false
   start_interval_s: 15.0
   start_max_vel: 1.8
   threshold: 0.7
@@ -145,4 +146,4 @@ logger:
   project: synloco
   entity: null
   log_every: 1
-  progress: false
+  progress: true
