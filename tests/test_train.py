@@ -128,6 +128,14 @@ def test_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path):
                 assert a[key] == b[key] or (a[key] != a[key] and b[key] != b[key]), key
 
 
+def test_joystick_stage_keeps_the_experiment_and_sets_the_reference_stage():
+    cfg = _cfg("+experiment=synloco", "+stage=joystick")
+    assert cfg.name == "synloco"  # a stage must not break resume's experiment check
+    assert list(cfg.env.task.vx_range) == [0.0, 1.0] and list(cfg.env.task.vy_range) == [0.0, 0.0]
+    assert not cfg.curriculum.enabled and cfg.env.task.push_max_vel == 1.8
+    assert (cfg.algo.entropy_coef, cfg.algo.noise_std_max) == (0.001, 0.3)
+
+
 def test_noise_std_cap_holds_from_the_first_collection(tmp_path):
     hist = T.train(_cfg(*TINY, "algo.noise_std_max=0.4", "algo.entropy_coef=1.0", f"run_dir={tmp_path}"))["history"]
     # the init std is 1.0 and a strong entropy bonus pushes it up: the cap alone holds it at 0.4
