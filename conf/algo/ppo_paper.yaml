@@ -3,4 +3,3 @@ defaults:
   - ppo_cpu
   - _self_
 num_envs: 4096
-noise_std_max: null  # cap on the action std (None: free, as rsl_rl)
