@@ -134,6 +134,41 @@ def test_foot_position():
     assert term_value(R.FootPosition(), td) == pytest.approx(3.0 + math.exp(-1.0))
 
 
+def test_foot_position_stride_scaled_by_command():
+    hip_x = [0.1881, 0.1881, -0.1881, -0.1881]  # Go1 hip x [m]
+    desired = [[hx + 0.1, 0.0, -0.25] for hx in hip_x]  # each foot 10 cm ahead of its hip
+    term = R.FootPosition(foot_position_stride_speed=1.0)
+    assert keys.COMMANDS in term.in_keys and keys.COMMANDS not in R.FootPosition().in_keys
+    # at half the stride speed the target is 5 cm ahead of the hip; height and lateral kept
+    halfway = [[hx + 0.05, 0.0, -0.25] for hx in hip_x]
+    td = data(foot_pos_b=halfway, foot_pos_des_b=desired, commands=(0.5, 0.3, 0.2))
+    assert term_value(term, td) == pytest.approx(4.0, abs=1e-5)
+    assert term_value(R.FootPosition(), td) == pytest.approx(4 * math.exp(-0.05**2 / 0.02), abs=1e-5)
+    # backward command: the stride mirrors about the hip
+    mirrored = [[hx - 0.1, 0.0, -0.25] for hx in hip_x]
+    td = data(foot_pos_b=mirrored, foot_pos_des_b=desired, commands=(-1.0, 0.0, 0.0))
+    assert term_value(term, td) == pytest.approx(4.0, abs=1e-5)
+    # zero command: every target on its hip's x
+    td = data(foot_pos_b=[[hx, 0.0, -0.25] for hx in hip_x], foot_pos_des_b=desired, commands=(0.0, 0.0, 1.0))
+    assert term_value(term, td) == pytest.approx(4.0, abs=1e-5)
+    with pytest.raises(ValueError, match="foot_position_stride_speed"):
+        R.FootPosition(foot_position_stride_speed=0.0)
+
+
+def test_stride_speed_config_matches_the_cloned_planner():
+    """The planner's planted feet sweep back at the speed the stride option is documented with."""
+    from synloco.modules.kinematics import foot_positions
+    from synloco.modules.planner import load_default_planner
+
+    net = load_default_planner().network
+    phases = torch.linspace(0, 1, 401)[:-1]
+    with torch.no_grad():
+        x = foot_positions(net(net.cycle_states(phases)))[..., 0]  # (400, 4)
+    vx = (torch.roll(x, -1, 0) - torch.roll(x, 1, 0)) / (2 * net.period_s / 400)
+    stance_speed = -vx[vx < 0].mean().item()
+    assert stance_speed == pytest.approx(0.93, abs=0.03)
+
+
 def test_terms_keep_leading_batch_dims():
     td = KeyContractEnv(batch_size=[6]).reset().reshape(2, 3)
     for name, cls in R.TERM_REGISTRY.items():

@@ -31,3 +31,7 @@ air_time_target: 0.5  # [s] air time that breaks even
 # ||v*_xy|| <= this [m/s]. null = no gate, the paper's formula taken literally.
 air_time_min_command: 0.1
 foot_position_sigma: 0.02  # [m^2]
+# Extension (not in the paper): the planner's planted feet sweep back at about 0.93 m/s
+# whatever the command; with a speed here [m/s] the foot target's stride is scaled by
+# v*_x / speed (synloco.rewards.FootPosition). null = the paper's p_d (FK of q_CPG).
+foot_position_stride_speed: null

@@ -105,6 +105,19 @@ def feet_air_time(
     return total * moving.to(total.dtype)
 
 
+def scale_stride(foot_pos_des: Tensor, commands: Tensor, centre_x: Tensor, stride_speed: float) -> Tensor:
+    """The desired feet with their forward offset from ``centre_x`` scaled by v*_x / ``stride_speed``.
+
+    ``foot_pos_des`` (*B, F, 3) [m], ``commands`` (*B, 3), ``centre_x`` (F,) [m],
+    ``stride_speed`` [m/s]: the trunk speed at which a planted foot follows the
+    unscaled stride. Height and lateral position are kept; a negative command
+    mirrors the stride (the planned stance then sweeps forward: walking backward).
+    """
+    scale = (commands[..., 0:1] / stride_speed).unsqueeze(-1)  # (*B, 1, 1)
+    x = centre_x + scale[..., 0] * (foot_pos_des[..., 0] - centre_x)
+    return torch.cat([x.unsqueeze(-1), foot_pos_des[..., 1:]], dim=-1)
+
+
 def foot_position(foot_pos: Tensor, foot_pos_des: Tensor, sigma: float = 0.02) -> Tensor:
     """Sum over feet of exp(-||p_f - p_d||^2 / sigma); positions (*B, F, 3) [m], sigma [m^2]."""
     sq_dist = torch.sum(torch.square(foot_pos - foot_pos_des), dim=-1)

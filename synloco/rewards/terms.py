@@ -32,6 +32,7 @@ from __future__ import annotations
 from torch import Tensor
 
 from synloco import keys
+from synloco.modules.kinematics import hip_positions
 from synloco.rewards import functional as F
 from synloco.rewards.base import RewardTerm, check_number
 from synloco.rewards.registry import register_term
@@ -244,17 +245,47 @@ class FootPosition(RewardTerm):
     (``foot_pos_b``), both in the body frame [m]. Its maximum is the number of
     feet (4).
 
+    The paper's planner has no command input (Sec. III-A): its planted feet
+    sweep back at about 0.93 m/s in the body frame, so a foot that follows p_d
+    on the ground pushes the trunk at that speed whatever v*_x is, and at low
+    commands the term pays for sliding feet. ``foot_position_stride_speed`` (an
+    extension, off by default) scales p_d's forward offset from the hip by
+    v*_x / stride_speed (:func:`synloco.rewards.functional.scale_stride`), so
+    the target stride matches the commanded speed; the planner itself is
+    unchanged. The term then reads ``commands``.
+
     Args:
         foot_position_sigma: denominator [m^2], 0.02 in the paper.
+        foot_position_stride_speed: the planner's stance-foot speed [m/s]
+            (0.93 measured on the cloned planner), or None for the paper's p_d.
     """
 
     name = "foot_position"
 
-    def __init__(self, *, foot_position_sigma: float = 0.02):
-        super().__init__(reads=[keys.FOOT_POS_B, keys.FOOT_POS_DES_B])
+    def __init__(
+        self, *, foot_position_sigma: float = 0.02, foot_position_stride_speed: float | None = None
+    ):
+        reads = [keys.FOOT_POS_B, keys.FOOT_POS_DES_B]
+        if foot_position_stride_speed is not None:
+            reads.append(keys.COMMANDS)
+        super().__init__(reads=reads)
         self.sigma = check_number(
             self._owner(), "foot_position_sigma", foot_position_sigma, positive=True
         )
+        self.stride_speed = (
+            None
+            if foot_position_stride_speed is None
+            else check_number(
+                self._owner(), "foot_position_stride_speed", foot_position_stride_speed, positive=True
+            )
+        )
 
-    def compute(self, foot_pos_b: Tensor, foot_pos_des_b: Tensor) -> Tensor:
+    def compute(
+        self, foot_pos_b: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None
+    ) -> Tensor:
+        if self.stride_speed is not None:
+            if commands is None:
+                raise ValueError("foot_position: commands are required when foot_position_stride_speed is set")
+            centre = hip_positions(foot_pos_des_b.dtype, foot_pos_des_b.device)[:, 0]
+            foot_pos_des_b = F.scale_stride(foot_pos_des_b, commands, centre, self.stride_speed)
         return F.foot_position(foot_pos_b, foot_pos_des_b, self.sigma)
