@@ -136,6 +136,15 @@ def test_joystick_stage_keeps_the_experiment_and_sets_the_reference_stage():
     assert (cfg.algo.entropy_coef, cfg.algo.noise_std_max) == (0.001, 0.3)
 
 
+def test_trot_stage_is_the_joystick_stage_with_its_reward_readings():
+    cfg, joy = _cfg("+experiment=synloco", "+stage=trot"), _cfg("+experiment=synloco", "+stage=joystick")
+    assert cfg.name == "synloco" and cfg.env == joy.env and cfg.algo == joy.algo and cfg.curriculum == joy.curriculum
+    changed = {k for k in cfg.reward if cfg.reward[k] != joy.reward[k]}
+    assert changed == {"tracking_sigma", "foot_position_stride_speed", "foot_position_sigma"}
+    assert (cfg.reward.tracking_sigma, cfg.reward.foot_position_stride_speed, cfg.reward.foot_position_sigma) == (
+        0.05, 0.93, 0.002)
+
+
 def test_noise_std_cap_holds_from_the_first_collection(tmp_path):
     hist = T.train(_cfg(*TINY, "algo.noise_std_max=0.4", "algo.entropy_coef=1.0", f"run_dir={tmp_path}"))["history"]
     # the init std is 1.0 and a strong entropy bonus pushes it up: the cap alone holds it at 0.4
