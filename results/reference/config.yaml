@@ -1,7 +1,7 @@
 name: synloco
 seed: 0
-resume: runs/joy_it4855.pt
-run_dir: runs/joy_s0
+resume: runs/clear_s0/checkpoint_007400.pt
+run_dir: runs/push_s0
 checkpoint_every: 100
 torch_threads: 2
 env:
@@ -51,7 +51,7 @@ env:
     friction_range:
     - 0.5
     - 1.25
-    push_interval_s: 15.0
+    push_interval_s: 5.0
     push_max_vel: 1.8
     noise: true
     noise_ang_vel: 0.05
@@ -108,18 +108,19 @@ reward:
     self_collision: -0.001
     feet_air_time: 1.5
     foot_position: 0.3
-  tracking_sigma: 0.25
+  tracking_sigma: 0.05
   base_height_target: 0.27
   base_height_sigma: 0.00081
   air_time_target: 0.5
   air_time_min_command: 0.1
-  foot_position_sigma: 0.02
+  foot_position_sigma: 0.002
+  foot_position_stride_speed: 0.93
 algo:
   num_envs: 256
   steps_per_env: 24
   num_minibatches: 4
   epochs: 5
-  iterations: 5400
+  iterations: 9500
   lr: 0.001
   adaptive_lr: true
   desired_kl: 0.01
