@@ -113,8 +113,8 @@ def scale_stride(foot_pos_des: Tensor, commands: Tensor, centre_x: Tensor, strid
     unscaled stride. Height and lateral position are kept; a negative command
     mirrors the stride (the planned stance then sweeps forward: walking backward).
     """
-    scale = (commands[..., 0:1] / stride_speed).unsqueeze(-1)  # (*B, 1, 1)
-    x = centre_x + scale[..., 0] * (foot_pos_des[..., 0] - centre_x)
+    scale = commands[..., 0:1] / stride_speed  # (*B, 1), broadcast over the feet
+    x = centre_x + scale * (foot_pos_des[..., 0] - centre_x)
     return torch.cat([x.unsqueeze(-1), foot_pos_des[..., 1:]], dim=-1)
 
 

@@ -279,6 +279,7 @@ class FootPosition(RewardTerm):
                 self._owner(), "foot_position_stride_speed", foot_position_stride_speed, positive=True
             )
         )
+        self._hip_x = hip_positions()[:, 0]  # stride centres (4,) [m], built once, not per step
 
     def compute(
         self, foot_pos_b: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None
@@ -286,6 +287,6 @@ class FootPosition(RewardTerm):
         if self.stride_speed is not None:
             if commands is None:
                 raise ValueError("foot_position: commands are required when foot_position_stride_speed is set")
-            centre = hip_positions(foot_pos_des_b.dtype, foot_pos_des_b.device)[:, 0]
+            centre = self._hip_x.to(foot_pos_des_b)  # no copy when dtype and device already match
             foot_pos_des_b = F.scale_stride(foot_pos_des_b, commands, centre, self.stride_speed)
         return F.foot_position(foot_pos_b, foot_pos_des_b, self.sigma)
