@@ -15,6 +15,7 @@ defaults:
 name: synloco
 seed: 0
 resume: null
+init_from: null  # a checkpoint whose networks start a new run (see synloco.checkpoint.warm_start)
 run_dir: null
 checkpoint_every: 100
 torch_threads: 2

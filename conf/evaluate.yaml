@@ -54,6 +54,7 @@ robustness:             # name: {vx [m/s], model: ModelConfig overrides, task: T
   # Issue 8's fall target: 20 s episodes under the training randomisation on flat ground, with its push
   # (dv_xy uniform +-1.8 m/s at 15 s); 64 robots so a fall rate reads to about 1.6 %.
   training_pushes: {vx: 0.5, task: {push_interval_s: 15.0, push_max_vel: 1.8}, duration_s: 20.0, num_robots: 64}
+scenarios: null         # e.g. [training_pushes]: only these robustness scenarios; null: all
 friction_sweep: [0.3, 0.5, 0.8, 1.25]  # foot friction; task.randomize off so it holds
 friction_vx: 0.5        # m/s
 

@@ -116,6 +116,43 @@ def check_compatible(data: dict, loss_module) -> None:
                                   f"size or planner setting?)")
 
 
+def warm_start(data: dict, loss_module, old_layout: dict, new_layout: dict, path="checkpoint") -> list[str]:
+    """Start a new run from a checkpoint's networks (``train(init_from=...)``); returns the padded keys.
+
+    The optimiser, iteration and environment start fresh. Every parameter must have its shape,
+    except the first layers of a network whose input grew by blocks appended at the end
+    (``old_layout`` a prefix of ``new_layout``, as :func:`synloco.modules.policy.input_layout`
+    gives them, e.g. ``policy.actor_privileged=[base_lin_vel]`` added): their new input columns
+    start at zero, so the new policy acts exactly as the checkpoint's until training uses them.
+    """
+    for net in ("actor", "critic"):
+        old, new = tuple(old_layout[net]), tuple(new_layout[net])
+        if new[:len(old)] != old:
+            raise CheckpointError(f"checkpoint {str(path)!r}: the {net}'s inputs {list(old)} are not a prefix of "
+                                  f"this config's {list(new)}; a warm start can only append inputs")
+    own, src = loss_module.state_dict(), data["loss_module"]
+    if set(own) != set(src):
+        diff = sorted(set(own) ^ set(src))
+        raise CheckpointError(f"checkpoint {str(path)!r} has other networks than this config "
+                              f"(first differing parameter {diff[0]}; planner on in one and off in the other?)")
+    state, padded = {}, []
+    for key, mine in own.items():
+        theirs = src[key]
+        if theirs.shape == mine.shape:
+            state[key] = theirs
+        elif theirs.ndim == 2 and mine.ndim == 2 and theirs.shape[0] == mine.shape[0] \
+                and theirs.shape[1] < mine.shape[1]:
+            grown = torch.zeros_like(mine)
+            grown[:, :theirs.shape[1]] = theirs
+            state[key], padded = grown, padded + [key]
+        else:
+            raise CheckpointError(f"checkpoint parameter {key} has shape {tuple(theirs.shape)}, the policy "
+                                  f"built from this config has {tuple(mine.shape)}; a warm start can only "
+                                  "widen a first layer's inputs")
+    loss_module.load_state_dict(state)
+    return padded
+
+
 RELEASE_KEYS = ("format", "experiment", "config", "obs_dim", "action_dim", "num_envs", "iteration",
                 "frames", "lr", "loss_module")
 

@@ -91,6 +91,9 @@ class TrainConfig:
     name: str = "synloco"  # experiment name, part of the run name
     seed: int = 0
     resume: Optional[str] = None  # checkpoint to continue from
+    # checkpoint whose networks start a new run (fresh optimiser, iteration 0); inputs appended since
+    # (e.g. policy.actor_privileged) start with zero weights: synloco.checkpoint.warm_start
+    init_from: Optional[str] = None
     run_dir: Optional[str] = None  # None: Hydra's run directory
     checkpoint_every: int = 100  # iterations; 0 = only the final one
     torch_threads: int = 2
@@ -117,6 +120,9 @@ def validate(cfg) -> None:
         raise ValueError(f"Unknown logger.mode {cfg.logger.mode!r}; valid choices: ['online', 'offline', 'disabled']")
     if cfg.reward is None or "terms" not in cfg.reward:
         raise ValueError("reward config has no 'terms'; pick one of conf/reward/*.yaml, e.g. reward=synloco")
+    if cfg.get("resume") and cfg.get("init_from"):
+        raise ValueError(f"resume={cfg.resume!r} continues a run, init_from={cfg.init_from!r} starts a new one "
+                         "from its networks: give one of them")
     cap = cfg.algo.get("noise_std_max")
     if cap is not None and not cap > 0:
         raise ValueError(f"algo.noise_std_max must be > 0 or null, got {cap!r}")

@@ -114,6 +114,7 @@ class EvalConfig:
     gait_plot_speed: float = 0.5  # contact diagram and 3D foot path at this speed [m/s]
     task: Dict[str, Any] = field(default_factory=dict)  # TaskConfig overrides for every run
     robustness: Dict[str, Scenario] = field(default_factory=dict)
+    scenarios: Optional[List[str]] = None  # run only these robustness scenarios; None: all
     friction_sweep: List[float] = field(default_factory=list)  # foot friction coefficients
     friction_vx: float = 0.5  # m/s
     joystick: Joystick = field(default_factory=Joystick)
@@ -144,6 +145,11 @@ def validate(cfg) -> None:
     if d.discard >= min(d.fixed, d.robustness):
         raise ValueError(f"discard ({d.discard} s) must be shorter than the fixed ({d.fixed} s) "
                          f"and robustness ({d.robustness} s) runs")
+    if cfg.get("scenarios") is not None:
+        known = robustness_scenarios(cfg, selected=False)
+        bad = [name for name in cfg.scenarios if name not in known]
+        if bad:
+            raise ValueError(f"Unknown scenarios {bad}; valid choices: {list(known)}")
     for name, sc in robustness_scenarios(cfg).items():
         if sc.duration_s is not None and not sc.duration_s > d.discard:
             raise ValueError(f"robustness.{name}.duration_s ({sc.duration_s!r}) must be longer than "
@@ -508,12 +514,15 @@ def _concat(rollouts: list[Rollout]) -> Rollout:
     return Rollout(dt=rollouts[0].dt, survived=np.concatenate([r.survived for r in rollouts]), **series)
 
 
-def robustness_scenarios(cfg) -> dict[str, Scenario]:
-    """The configured scenarios plus one per friction of the sweep (randomisation off so it holds)."""
+def robustness_scenarios(cfg, selected: bool = True) -> dict[str, Scenario]:
+    """The configured scenarios plus one per friction of the sweep (randomisation off so it holds);
+    only ``cfg.scenarios`` (when set and ``selected``)."""
     out = {name: Scenario(**_plain(s)) if not isinstance(s, Scenario) else s for name, s in cfg.robustness.items()}
     for mu in cfg.friction_sweep:
         out[f"friction_{float(mu):g}"] = Scenario(vx=float(cfg.friction_vx), model={"foot_friction": float(mu)},
                                                   task={"randomize": False})
+    if selected and cfg.get("scenarios") is not None:
+        out = {name: out[name] for name in cfg.scenarios}
     return out
 
 
@@ -531,9 +540,13 @@ def robustness_protocol(ctx: Context) -> dict:
         results[name] = {"vx_command": sc.vx, "survival_rate": M.survival_rate(~r.alive),
                          "tracking_error": t["mae"], "mean_velocity": t["mean"], "velocity_std": t["std"],
                          "robots": robots, "duration_s": seconds, "model": dict(sc.model), "task": dict(sc.task)}
+        if _one_push(env.base_env.task, ctx.steps(seconds) + ctx.steps(d.settle)):
+            results[name]["falls_by_push"] = M.falls_by_push(env.base_env.task.last_push, ~r.survived)
     rows = [[name, f"{res['vx_command']:g}", f"{res['survival_rate']:.0%}", res["tracking_error"],
              res["mean_velocity"], f"{res['robots']} x {res['duration_s']:g} s",
              _describe(res["model"], res["task"])] for name, res in results.items()]
+    push_rows = [[name, f"{b['lo']:g}-{b['hi']:g}", b["robots"], _pct(b["fall_rate"])]
+                 for name, res in results.items() for b in res.get("falls_by_push", [])]
     ctx.sections.append(Section(
         "Robustness",
         f"{n} robots per scenario, {d.robustness:g} s, unless the row says otherwise; tracking after the first "
@@ -542,8 +555,19 @@ def robustness_protocol(ctx: Context) -> dict:
         "on top of the trunk) at 0.8 m/s, far beyond the +-1 kg trained; `menagerie` is the other contact "
         "preset (sim-to-sim).",
         tables=[markdown_table(["scenario", "v*_x (m/s)", "survival", "v_x abs. error (m/s)", "v_x mean (m/s)",
-                                "robots x time", "changes"], rows)]))
+                                "robots x time", "changes"], rows)]
+        + ([markdown_table(["scenario (one push per robot)", "push size \\|dv_xy\\| (m/s)", "robots", "falls"],
+                           push_rows)] if push_rows else [])))
     return results
+
+
+def _one_push(task, steps: int) -> bool:
+    """Whether a run of ``steps`` steps from the reset pushes every robot exactly once."""
+    return task.cfg.randomize and task.push_steps > 0 and task.push_steps <= steps < 2 * task.push_steps
+
+
+def _pct(x: float) -> str:
+    return "/" if x != x else f"{x:.0%}"
 
 
 def _describe(model: dict, task: dict) -> str:

@@ -151,8 +151,8 @@ class DeployablePolicy(nn.Module):
         """The deployable module of a :class:`synloco.policy_io.LoadedPolicy` (weights copied)."""
         extra = list(pol.cfg.policy.get("actor_privileged", []) or [])
         if extra:
-            raise ValueError(f"this policy's actor reads simulator-only keys {extra} "
-                             "(policy.actor_privileged); a deployable module needs an estimator for them")
+            raise ValueError(f"this policy's actor reads {extra} (policy.actor_privileged), which the deployable "
+                             "module does not compute (base_lin_vel etc. need an estimator on a robot)")
         head = next((m for m in pol.actor.modules() if isinstance(m, GaussianHead)), None)
         if head is None:
             raise TypeError("the policy's actor has no GaussianHead: not a synloco.train checkpoint")

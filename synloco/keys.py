@@ -30,6 +30,8 @@ FOOT_AIR_TIME = "foot_air_time"  # (N, 4) [s] time since lift-off; at a touchdow
 #   step it holds the duration of the swing that just ended, then restarts at 0.
 FOOT_POS_B = "foot_pos_b"  # (N, 4, 3) actual foot positions, body frame [m]
 FOOT_POS_DES_B = "foot_pos_des_b"  # (N, 4, 3) FK(JOINT_BASE), body frame [m]
+LEG_VELOCITY = "leg_velocity"  # (N, 3) trunk velocity estimated from the noisy joint readings, gyro and
+#   foot contacts by leg odometry (kinematics.leg_odometry), body frame [m/s]: what a robot can measure
 FOOT_COLLISIONS = "foot_collisions"  # (N, 1) number of foot-foot contacts
 PHYSICS_UNSTABLE = "physics_unstable"  # (N, 1) bool, state blew up at this step
 #   (the env terminates and resets that robot; it never emits NaN)

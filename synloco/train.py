@@ -27,12 +27,13 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from synloco import keys as K
-from synloco.checkpoint import CheckpointError, check_compatible, load_checkpoint, save_checkpoint
+from synloco.checkpoint import (CheckpointError, check_compatible, load_checkpoint, read_checkpoint,
+                               save_checkpoint, warm_start)
 from synloco.config import model_config, policy_config, register_configs, task_config, validate
 from synloco.envs.batched import Go1Env
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.planner import GaitPlanner, load_planner
-from synloco.modules.policy import GaussianHead, make_actor_critic
+from synloco.modules.policy import GaussianHead, input_layout, make_actor_critic
 from synloco.rewards import RewardComposer, make_reward_transform
 
 
@@ -184,6 +185,18 @@ def run_name(cfg: DictConfig) -> str:
     return f"go1__{cfg.name}__{cfg.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
 
 
+def init_networks(cfg: DictConfig, loss_module, has_planner: bool) -> list[str]:
+    """``cfg.init_from``'s networks into ``loss_module`` (:func:`synloco.checkpoint.warm_start`)."""
+    data = read_checkpoint(cfg.init_from)
+    old = OmegaConf.create(data["config"])
+    old_planner = bool(old.planner.enabled)
+    if old_planner != has_planner:
+        raise CheckpointError(f"checkpoint {cfg.init_from!r} was trained with the planner "
+                              f"{'on' if old_planner else 'off'}, this config has it {'on' if has_planner else 'off'}")
+    return warm_start(data, loss_module, input_layout(policy_config(old.policy), old_planner),
+                      input_layout(policy_config(cfg.policy), has_planner), cfg.init_from)
+
+
 # ---------------------------------------------------------------------------
 # the training loop
 # ---------------------------------------------------------------------------
@@ -215,6 +228,9 @@ def train(cfg: DictConfig) -> dict:
         optim.load_state_dict(ckpt["optimizer"])
         lr, start_iter, frames = ckpt["lr"], ckpt["iteration"], ckpt["frames"]
         curriculum = ImpulseCurriculum(**ckpt["curriculum"])
+    elif cfg.init_from:
+        padded = init_networks(cfg, loss_module, planner is not None)
+        print(f"networks from {cfg.init_from}" + (f"; zero weights for the new inputs of {padded}" if padded else ""))
     if cfg.curriculum.enabled:
         env.base_env.task.set_push(curriculum.interval_s, curriculum.max_vel)
     head = next(m for m in actor.modules() if isinstance(m, GaussianHead))

@@ -243,3 +243,14 @@ def test_mean_std_over_repeats():
 def test_bad_inputs_raise_value_error(call):
     with pytest.raises(ValueError):
         call()
+
+
+def test_falls_by_push_bins_by_hand():
+    dv = np.array([[0.3, 0.4], [1.0, 0.0], [0.6, 0.8], [-1.2, 1.6], [0.0, -0.1]])  # sizes 0.5 1 1 2 0.1
+    fell = np.array([False, True, False, True, False])
+    out = m.falls_by_push(dv, fell)
+    assert [b["robots"] for b in out] == [2, 2, 0, 1]
+    assert [b["fall_rate"] for b in out][:2] == [0.0, 0.5] and out[3]["fall_rate"] == 1.0
+    assert math.isnan(out[2]["fall_rate"])
+    with pytest.raises(ValueError, match="push_dv must be"):
+        m.falls_by_push(dv[:, :1], fell)

@@ -54,7 +54,8 @@ def test_config_composes_with_the_paper_protocols():
                                              ("num_robots=0", "num_robots"),
                                              ("quick_durations.discard=5.0", "discard"),
                                              ("robustness.nominal.duration_s=0.1", "nominal.duration_s"),
-                                             ("robustness.pushes.num_robots=0", "pushes.num_robots")])
+                                             ("robustness.pushes.num_robots=0", "pushes.num_robots"),
+                                             ("scenarios=[training_push]", r"Unknown scenarios.*training_pushes")])
 def test_bad_config_is_a_clear_error(override, match):
     with pytest.raises(ValueError, match=match):
         E.validate(eval_cfg(override))
@@ -156,3 +157,23 @@ def test_joystick_commands_stay_in_the_paper_ranges():
     assert c[0].tolist() == [0.0, 0.0, 0.0]
     assert c[:, 0].min() >= 0.0 and c[:, 0].max() == pytest.approx(1.0, abs=1e-3)
     assert c[:, 2].min() == pytest.approx(-1.0, abs=1e-3) and c[:, 2].max() == pytest.approx(1.0, abs=1e-3)
+
+
+def test_a_single_push_run_reports_falls_by_push_size(checkpoint, tmp_path):
+    """Where every robot is pushed once (the training_pushes scenario), the report breaks falls down by
+    the push's size, from the task's own record of each push."""
+    d = E.durations(eval_cfg())
+    steps = round((d.settle + d.robustness) / 0.02)
+    interval = (steps // 2 + 5) * 0.02  # one push inside the run, none after it
+    cfg = eval_cfg(f"checkpoint={checkpoint}", f"out_dir={tmp_path}", "protocols=[robustness]", "num_robots=6",
+                   f"robustness.pushes.task.push_interval_s={interval}", "robustness.pushes.task.push_max_vel=1.8",
+                   "scenarios=[nominal,pushes]")
+    m = E.evaluate(cfg)["metrics"]["robustness"]
+    assert set(m) == {"nominal", "pushes"}  # only the scenarios asked for
+    bins = m["pushes"]["falls_by_push"]
+    assert [(b["lo"], b["hi"]) for b in bins] == [(0.0, 0.6), (0.6, 1.2), (1.2, 1.8), (1.8, 2.6)]
+    assert sum(b["robots"] for b in bins) == 6
+    falls = sum(b["robots"] * b["fall_rate"] for b in bins if b["robots"])
+    assert falls == pytest.approx(6 * (1.0 - m["pushes"]["survival_rate"]))
+    assert "falls_by_push" not in m["nominal"]  # no push there
+    assert "push size" in (tmp_path / "report.md").read_text()

@@ -114,5 +114,5 @@ def test_unknown_signal_is_rejected():
 def test_simulator_only_actor_inputs_are_refused_with_the_keys_named(tiny_policy):
     pol = load_policy(tiny_policy("synloco_linvel"))
     assert pol.cfg.policy.actor_privileged == ["base_lin_vel"]
-    with pytest.raises(ValueError, match=r"simulator-only keys \['base_lin_vel'\]"):
+    with pytest.raises(ValueError, match=r"reads \['base_lin_vel'\] \(policy.actor_privileged\), which the deployable"):
         DeployablePolicy.from_loaded(pol)

@@ -101,3 +101,36 @@ def test_forward_kinematics_is_differentiable_and_batched():
     joints = _random_joints(3, seed=4).reshape(3, 1, 12).requires_grad_(True)
     assert kinematics.foot_positions(joints).shape == (3, 1, 4, 3)
     assert torch.autograd.gradcheck(kinematics.foot_positions, (joints,))
+
+
+def test_leg_odometry_recovers_the_trunk_motion_of_planted_feet():
+    """Feet fixed in the world while the trunk translates at v and yaws at w: each stance foot's
+    -(J qd + w x p) is v; feet in the air are ignored, and with none down the estimate is 0."""
+    import math
+
+    from synloco.modules.kinematics import HOME_POSE, foot_positions, inverse_kinematics, leg_odometry
+
+    torch.set_default_dtype(torch.float64)
+    try:
+        p0 = foot_positions(torch.tensor(HOME_POSE))
+        v, wz, h = torch.tensor([0.6, -0.2, 0.1]), 0.5, 1.0e-5
+
+        def feet(t):  # world-fixed feet seen from a trunk at v t, yawed by wz t
+            c, s = math.cos(wz * t), math.sin(wz * t)
+            rot_t = torch.tensor([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])  # R(wz t)^T
+            return (p0 - v * t) @ rot_t.T  # trunk motion expressed at t = 0
+
+        q = inverse_kinematics(feet(0.0))
+        qd = (inverse_kinematics(feet(h)) - inverse_kinematics(feet(-h))) / (2 * h)
+        w = torch.tensor([0.0, 0.0, wz])
+        all_down = torch.ones(4, dtype=torch.bool)
+        torch.testing.assert_close(leg_odometry(q, qd, w, all_down), v, atol=1e-6, rtol=0)
+        np.testing.assert_allclose(leg_odometry(q.numpy(), qd.numpy(), w.numpy(), all_down.numpy()), v.numpy(),
+                                   atol=1e-6)
+        swinging = qd.clone()
+        swinging[3:6] += torch.tensor([0.3, 5.0, -4.0])  # FL swings freely
+        two_down = torch.tensor([True, False, True, False])
+        torch.testing.assert_close(leg_odometry(q, swinging, w, two_down), v, atol=1e-6, rtol=0)
+        assert leg_odometry(q, swinging, w, torch.zeros(4, dtype=torch.bool)).abs().max() == 0
+    finally:
+        torch.set_default_dtype(torch.float32)

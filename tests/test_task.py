@@ -129,3 +129,28 @@ def test_air_time_counts_the_swing_at_touchdown():
     air = td[K.FOOT_AIR_TIME][step][first[step]]
     np.testing.assert_allclose(air, dt * step, atol=1e-6)  # airborne on steps 1..step-1 + reset
     assert (td[K.FOOT_AIR_TIME][:step] > 0).all()
+
+
+def test_leg_odometry_sees_a_push_through_the_planted_feet():
+    """A standing robot pushed sideways: its planted feet are dragged through the legs, so the
+    leg-odometry estimate (noisy joint readings, gyro, contacts) jumps with the true trunk velocity."""
+    cfg = TaskConfig(push_interval_s=1.0, push_max_vel=1.0, friction_range=(1.25, 1.25),
+                     trunk_mass_range=(0.0, 0.0), vx_range=(0.0, 0.0), vy_range=(0.0, 0.0), wz_range=(0.0, 0.0))
+    env = Go1Env(num_envs=16, task=cfg, seed=3)
+    td = env.reset()
+    est, true = [], []
+    for _ in range(52):  # the push fires at the end of step 50 and shows in step 51's output
+        td = env.step(td.set("action", torch.zeros(16, 12)))["next"]
+        est.append(td[K.LEG_VELOCITY].clone())
+        true.append(td[K.BASE_LIN_VEL].clone())
+    assert (td[K.FOOT_CONTACT].sum(-1) >= 3).all()  # still standing on its feet
+    standing = torch.stack(true[40:50])
+    assert standing.abs().max() < 0.05 and (torch.stack(est[40:50]) - standing).abs().mean() < 0.05
+    dv = torch.as_tensor(env.task.last_push, dtype=torch.float32)
+    assert dv.abs().max() > 0.5
+    e, t = est[51][:, :2].flatten(), true[51][:, :2].flatten()
+    slope, corr = float((e * t).sum() / (t * t).sum()), float(torch.corrcoef(torch.stack([e, t]))[0, 1])
+    # the planted feet also slide a little under the push, so it sees about 2/3 of it (0.65 measured)
+    assert corr > 0.98 and 0.5 < slope < 1.05, (corr, slope)
+    ratio = true[51][:, :2].norm(dim=-1) / dv.norm(dim=-1)  # the push is world-frame, the spawn yaw random
+    assert (ratio > 0.7).all() and (ratio < 1.0).all(), ratio  # a little absorbed by the feet within a step

@@ -263,3 +263,42 @@ def test_sigterm_finishes_the_iteration_and_checkpoints(tmp_path):
     from synloco.checkpoint import read_checkpoint
 
     assert read_checkpoint(tmp_path / "checkpoint_last.pt")["iteration"] == done
+
+
+def test_warm_start_adds_an_input_without_changing_the_policy(tiny_policy, tmp_path):
+    """init_from: the synloco networks start a synloco_linvel run; the new velocity inputs start at
+    zero weight, so the actor's mean is the checkpoint's whatever the velocity."""
+    from synloco.checkpoint import read_checkpoint, warm_start
+    from synloco.modules.policy import POLICY_INPUT, input_layout, make_actor_critic
+
+    src = tiny_policy("synloco")
+    cfg = _cfg("+experiment=synloco_linvel", *TINY, f"init_from={src}")
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner, num_envs=2)
+    policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
+    loss = T.ClipPPOLoss(actor, critic)
+    padded = T.init_networks(cfg, loss, True)
+    assert padded == ["actor_network_params.module.0.module.2.module.net.0.weight"]  # the actor's first layer
+    assert loss.state_dict()[padded[0]].shape[-1] == 66 and (loss.state_dict()[padded[0]][:, 63:] == 0).all()
+    old_cfg = _cfg(*TINY)
+    old_env = T.make_env(old_cfg, planner, num_envs=2)
+    _, old_actor, old_critic = make_actor_critic(old_env, policy_config(old_cfg.policy), planner)
+    old_loss = T.ClipPPOLoss(old_actor, old_critic)
+    old_loss.load_state_dict(read_checkpoint(src)["loss_module"])
+    td = actor(env.reset())
+    td2 = td.clone()
+    td2["base_lin_vel"] = td2["base_lin_vel"] + torch.tensor([1.0, -2.0, 0.5])
+    assert td[POLICY_INPUT].shape[-1] == 66
+    ref = old_actor(td.clone().exclude("loc", "scale", "action"))
+    torch.testing.assert_close(actor(td2)["loc"], ref["loc"])  # the velocity has no effect yet
+    torch.testing.assert_close(critic(td.clone())["state_value"], old_critic(td.clone())["state_value"])
+    # a run trains from it; the wrong way round (an input removed) is refused
+    out = T.train(_cfg("+experiment=synloco_linvel", *TINY, f"init_from={src}", f"run_dir={tmp_path / 'w'}"))
+    assert out["history"][0]["train/iteration"] == 1
+    with pytest.raises(CheckpointError, match="not a prefix"):
+        warm_start(read_checkpoint(out["checkpoint"]), old_loss, input_layout(policy_config(cfg.policy), True),
+                   input_layout(policy_config(old_cfg.policy), True))
+    with pytest.raises(CheckpointError, match="planner on"):
+        T.train(_cfg("+experiment=ablation_no_cpg", *TINY, f"init_from={src}", f"run_dir={tmp_path / 'n'}"))
+    with pytest.raises(ValueError, match="give one of them"):
+        T.train(_cfg(*TINY, f"init_from={src}", f"resume={src}", f"run_dir={tmp_path / 'r'}"))

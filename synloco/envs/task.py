@@ -25,7 +25,7 @@ import numpy as np
 
 from synloco import keys as K
 from synloco.envs.go1_model import DEFAULT_JOINT_POS, ModelConfig, sensor_layout, terrain_height
-from synloco.modules.kinematics import foot_positions
+from synloco.modules.kinematics import foot_positions, leg_odometry
 
 TERMINATION_CONTACTS = ("trunk", "non_foot")
 
@@ -119,6 +119,7 @@ class Go1Task:
         self.q_base, self.q_target = np.tile(self.default_q, (n, 1)), np.tile(self.default_q, (n, 1))
         self.last_joint_vel, self.joint_acc = z(12), z(12)
         self.air_time, self.last_contact = z(4), np.zeros((n, 4), bool)
+        self.leg_velocity = z(3)  # written by observation(): it uses the noisy readings
         self.step_count = np.zeros(n, np.int64)
         self.features: dict[str, np.ndarray] = {}
         self.terminated, self.truncated = np.zeros(n, bool), np.zeros(n, bool)
@@ -287,6 +288,7 @@ class Go1Task:
             K.FOOT_AIR_TIME: air,
             K.FOOT_POS_B: np.matmul(feet, rot_t.transpose(0, 2, 1)),  # R^T p per foot
             K.FOOT_POS_DES_B: foot_positions(self.q_base),  # FK of the baseline (foot-end target)
+            K.LEG_VELOCITY: self.leg_velocity,
             K.FOOT_COLLISIONS: b.sensordata[:, self.layout["foot_foot"]].sum(1, keepdims=True),
             K.PHYSICS_UNSTABLE: self.unstable[:, None].copy(),
         }
@@ -308,5 +310,8 @@ class Go1Task:
                             f[K.JOINT_VEL]], 1)
         if c.noise:
             x += self.rng.uniform(-1.0, 1.0, x.shape) * self._noise_bound
+        # the velocity a robot can estimate from these same noisy readings (an optional policy input)
+        self.leg_velocity[rows] = leg_odometry(x[:, 6:18] + self.default_q, x[:, 18:30], x[:, 0:3],
+                                               f[K.FOOT_CONTACT])
         x *= self._noise_scale
         return np.concatenate([cmd, x, f[K.FOOT_CONTACT], f[K.LAST_ACTION]], 1)

@@ -518,6 +518,26 @@ def survival_rate(terminated) -> float:
     return float(np.mean(~arr.reshape(arr.shape[0], -1).any(axis=0)))
 
 
+PUSH_BINS = (0.0, 0.6, 1.2, 1.8, 2.6)  # |dv_xy| [m/s]; the training push reaches 1.8 sqrt(2) = 2.55
+
+
+def falls_by_push(push_dv, fell, bins=PUSH_BINS) -> list[dict]:
+    """Fall rate per bin of push size |dv_xy| (one push per robot): [{lo, hi, robots, fall_rate}].
+
+    ``push_dv`` (N, 2) [m/s], ``fell`` (N,) bool; an empty bin has fall_rate nan.
+    """
+    dv, fell = np.asarray(push_dv, float), np.asarray(fell, bool)
+    if dv.ndim != 2 or dv.shape[1] != 2 or fell.shape != dv.shape[:1]:
+        raise ValueError(f"push_dv must be (N, 2) and fell (N,), got {dv.shape} and {fell.shape}")
+    size = np.hypot(dv[:, 0], dv[:, 1])
+    out = []
+    for lo, hi in zip(bins[:-1], bins[1:]):
+        m = (size >= lo) & (size < hi)
+        out.append({"lo": float(lo), "hi": float(hi), "robots": int(m.sum()),
+                    "fall_rate": float(fell[m].mean()) if m.any() else float("nan")})
+    return out
+
+
 def ramp_command(t, ramp_s: float, hold_s: float = 1.0, v_max: float = 1.0) -> np.ndarray:
     """Forward command [m/s] at times ``t`` [s] of the paper's tracking test (SYNLOCO Sec. V).
 

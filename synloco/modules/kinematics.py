@@ -69,6 +69,34 @@ def foot_positions(q):
     return foot + hips
 
 
+def foot_velocities(q, qd, eps: float = 1.0e-5):
+    """Foot velocities relative to the trunk, in the trunk frame: J(q) qd, (..., 4, 3) [m/s].
+
+    A central difference of :func:`foot_positions` along ``qd`` (error O(eps^2)), numpy or torch.
+    """
+    return (foot_positions(q + eps * qd) - foot_positions(q - eps * qd)) / (2.0 * eps)
+
+
+def leg_odometry(q, qd, ang_vel, contact):
+    """Trunk velocity in the trunk frame from the legs, assuming planted feet do not slip, (..., 3) [m/s].
+
+    A foot at p (trunk frame) that is still in the world moves in the trunk frame at
+    dp/dt = -v - w x p, so each stance foot gives v = -(J(q) qd + w x p); this averages them
+    over the feet in ``contact`` (..., 4) and is 0 with no foot down. It needs only what the
+    robot measures (encoders, gyro, foot contacts): the classic legged-odometry estimate, not
+    the simulator's truth. ``ang_vel`` (..., 3) [rad/s].
+    """
+    xp = torch if isinstance(q, torch.Tensor) else np
+    p = foot_positions(q)
+    w = ang_vel[..., None, :]
+    w_cross_p = xp.stack((w[..., 1] * p[..., 2] - w[..., 2] * p[..., 1],
+                          w[..., 2] * p[..., 0] - w[..., 0] * p[..., 2],
+                          w[..., 0] * p[..., 1] - w[..., 1] * p[..., 0]), -1)
+    per_foot = -(foot_velocities(q, qd) + w_cross_p)
+    m = contact[..., None] * 1.0
+    return (per_foot * m).sum(-2) / xp.clip(m.sum(-2), 1.0, None)
+
+
 def inverse_kinematics(feet: torch.Tensor) -> torch.Tensor:
     """Analytic inverse of ``foot_positions``: feet (..., 4, 3) -> joints (..., 12) [rad].
 

@@ -29,9 +29,11 @@ from synloco.modules.planner import GaitPlanner
 POLICY_INPUT = "policy_input"
 CRITIC_INPUT = "critic_input"
 PLANNER_SIGNALS = ("oscillator", "q_cpg")
-# Privileged inputs the critic may see on top of the actor's (asymmetric actor-critic,
-# not in the paper): env key -> scale. The actor never sees them (SPEC Sec. 4).
-PRIVILEGED = {K.BASE_LIN_VEL: 2.0, K.BASE_HEIGHT: 1.0, K.FOOT_AIR_TIME: 1.0}
+# Inputs appended to the paper's (policy.critic_privileged / actor_privileged): env key -> scale.
+# The first three are the simulator's truth (privileged; the paper's actor sees none of them,
+# SPEC Sec. 4); leg_velocity is the leg-odometry estimate a robot can compute from its own
+# noisy readings (synloco.modules.kinematics.leg_odometry), not privileged.
+PRIVILEGED = {K.BASE_LIN_VEL: 2.0, K.BASE_HEIGHT: 1.0, K.FOOT_AIR_TIME: 1.0, K.LEG_VELOCITY: 2.0}
 
 
 @dataclasses.dataclass
@@ -46,7 +48,8 @@ class PolicyConfig:
     # extra keys for the critic only (PRIVILEGED); () = the paper's symmetric critic
     critic_privileged: tuple[str, ...] = ()
     # extra keys for the actor too (PRIVILEGED): NOT the paper's policy, which lacks the trunk
-    # velocity on purpose (SPEC Sec. 4); a sim-only variant, as it needs a velocity estimate on a robot
+    # velocity on purpose (SPEC Sec. 4); base_lin_vel is sim-only (a robot needs an estimator),
+    # leg_velocity is the leg-odometry estimate from the actor's own readings
     actor_privileged: tuple[str, ...] = ()
 
 
@@ -120,6 +123,15 @@ class GaussianHead(nn.Module):
     def forward(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         loc = self.net(x)
         return loc, self.log_std.exp().expand_as(loc)
+
+
+def input_layout(cfg: PolicyConfig, planner: bool) -> dict[str, tuple[str, ...]]:
+    """The order of the actor's and critic's input blocks, as :func:`make_actor_critic` builds them."""
+    signals = tuple(cfg.planner_signal) if planner else ()
+    critic_extra = tuple(cfg.actor_privileged) + tuple(k for k in cfg.critic_privileged
+                                                       if k not in cfg.actor_privileged)
+    return {"actor": (K.OBSERVATION, *signals, *cfg.actor_privileged),
+            "critic": (K.OBSERVATION, *signals, *critic_extra)}
 
 
 def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
