@@ -292,6 +292,12 @@ def test_warm_start_adds_an_input_without_changing_the_policy(tiny_policy, tmp_p
     ref = old_actor(td.clone().exclude("loc", "scale", "action"))
     torch.testing.assert_close(actor(td2)["loc"], ref["loc"])  # the velocity has no effect yet
     torch.testing.assert_close(critic(td.clone())["state_value"], old_critic(td.clone())["state_value"])
+    # leg_velocity joins the actor's and, after the trunk velocity, the critic's input: both first layers grow
+    leg = _cfg("+experiment=synloco_legvel", *TINY, f"init_from={src}")
+    _, leg_actor, leg_critic = make_actor_critic(T.make_env(leg, planner, num_envs=2), policy_config(leg.policy),
+                                                 planner)
+    assert [k.split("_params")[0] for k in T.init_networks(leg, T.ClipPPOLoss(leg_actor, leg_critic), True)] \
+        == ["actor_network", "critic_network"]
     # a run trains from it; the wrong way round (an input removed) is refused
     out = T.train(_cfg("+experiment=synloco_linvel", *TINY, f"init_from={src}", f"run_dir={tmp_path / 'w'}"))
     assert out["history"][0]["train/iteration"] == 1

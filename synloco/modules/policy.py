@@ -128,10 +128,14 @@ class GaussianHead(nn.Module):
 def input_layout(cfg: PolicyConfig, planner: bool) -> dict[str, tuple[str, ...]]:
     """The order of the actor's and critic's input blocks, as :func:`make_actor_critic` builds them."""
     signals = tuple(cfg.planner_signal) if planner else ()
-    critic_extra = tuple(cfg.actor_privileged) + tuple(k for k in cfg.critic_privileged
-                                                       if k not in cfg.actor_privileged)
     return {"actor": (K.OBSERVATION, *signals, *cfg.actor_privileged),
-            "critic": (K.OBSERVATION, *signals, *critic_extra)}
+            "critic": (K.OBSERVATION, *signals, *_critic_extra(cfg))}
+
+
+def _critic_extra(cfg: PolicyConfig) -> tuple[str, ...]:
+    """The critic's keys after the actor's observation: its own, then the actor's others (an input
+    added to the actor's lands after the critic's, so a warm start only appends)."""
+    return tuple(cfg.critic_privileged) + tuple(k for k in cfg.actor_privileged if k not in cfg.critic_privileged)
 
 
 def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
@@ -156,9 +160,7 @@ def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
         TensorDictSequential(*prefix, to_input, dist_params),
         in_keys=["loc", "scale"], out_keys=["action"], spec=env.action_spec,
         distribution_class=IndependentNormal, return_log_prob=True)
-    critic_extra = tuple(cfg.actor_privileged) + tuple(k for k in cfg.critic_privileged
-                                                       if k not in cfg.actor_privileged)
-    to_critic_input = PolicyInput(signals, critic_extra, out_key=CRITIC_INPUT, option="critic_privileged")
+    to_critic_input = PolicyInput(signals, _critic_extra(cfg), out_key=CRITIC_INPUT, option="critic_privileged")
     n_critic_in = to_critic_input(probe).get(CRITIC_INPUT).shape[-1]
     value_net = _mlp(1, cfg.critic_hidden, cfg.activation)
     value_net(torch.zeros(1, n_critic_in))
