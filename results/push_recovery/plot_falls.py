@@ -14,7 +14,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 HERE = Path(__file__).parent
 LABELS = {"blind": "synloco (the paper's observation)", "linvel": "synloco_linvel (+ true trunk velocity)",
           "legvel": "synloco_legvel (+ leg-odometry velocity)",
-          "resumed": "synloco resumed exactly (resume=, no restart)"}
+          "resumed": "synloco resumed exactly (resume=, no restart)",
+          "freshrobots": "synloco resumed, fresh robots (diagnostic)"}
 curves = defaultdict(dict)
 ref = json.loads((HERE / "eval" / "reference_it9500" / "metrics.json").read_text())
 start = 1.0 - ref["robustness"]["training_pushes"]["survival_rate"]
@@ -26,7 +27,7 @@ for d in sorted((HERE / "eval").iterdir()):
 fig, ax = plt.subplots(figsize=(6.4, 4.0))
 for arm, pts in curves.items():
     its = [0] + sorted(pts)
-    ax.plot(its, [100 * start] + [100 * pts[i] for i in its[1:]], "o-" if arm != "resumed" else "s--",
+    ax.plot(its, [100 * start] + [100 * pts[i] for i in its[1:]], "o-" if arm not in ("resumed", "freshrobots") else "s--",
             label=LABELS[arm])
 ax.axhline(5.0, color="k", ls="--", lw=1, label="issue 8's target (< 5 %)")
 ax.set_xlabel("iterations after the reference's 9500 (6144 env steps each)")
