@@ -562,8 +562,10 @@ def robustness_protocol(ctx: Context) -> dict:
 
 
 def _one_push(task, steps: int) -> bool:
-    """Whether a run of ``steps`` steps from the reset pushes every robot exactly once."""
-    return task.cfg.randomize and task.push_steps > 0 and task.push_steps <= steps < 2 * task.push_steps
+    """Whether a run of ``steps`` steps from the reset pushes every robot exactly once (the first push
+    comes within ``push_jitter_steps`` of ``push_steps``, the second no sooner than that before ``2 push_steps``)."""
+    p, j = task.push_steps, task.push_jitter_steps
+    return bool(task.cfg.randomize) and p > 0 and p + j <= steps < 2 * p - j
 
 
 def _pct(x: float) -> str:

@@ -47,6 +47,8 @@ def test_config_composes_with_the_paper_protocols():
     assert scenarios["friction_0.3"].task == {"randomize": False}
     pushes = scenarios["training_pushes"]  # issue 8's fall target: the training push, 20 s episodes
     assert (pushes.duration_s, pushes.task["push_interval_s"], pushes.task["push_max_vel"]) == (20.0, 15.0, 1.8)
+    assert pushes.task["push_jitter_s"] == 1.0  # 15 +- 1 s: every gait phase (3 periods at 1.5 Hz)
+    assert scenarios["training_pushes_phase_locked"].task["push_jitter_s"] == 0.0
     assert E.durations(cfg).fixed < E.durations(eval_cfg("quick=false")).fixed
 
 
@@ -164,9 +166,10 @@ def test_a_single_push_run_reports_falls_by_push_size(checkpoint, tmp_path):
     the push's size, from the task's own record of each push."""
     d = E.durations(eval_cfg())
     steps = round((d.settle + d.robustness) / 0.02)
-    interval = (steps // 2 + 5) * 0.02  # one push inside the run, none after it
+    interval = (steps // 2 + 5) * 0.02  # one push inside the run (within +-3 steps), none after it
     cfg = eval_cfg(f"checkpoint={checkpoint}", f"out_dir={tmp_path}", "protocols=[robustness]", "num_robots=6",
                    f"robustness.pushes.task.push_interval_s={interval}", "robustness.pushes.task.push_max_vel=1.8",
+                   "+robustness.pushes.task.push_jitter_s=0.06",
                    "scenarios=[nominal,pushes]")
     m = E.evaluate(cfg)["metrics"]["robustness"]
     assert set(m) == {"nominal", "pushes"}  # only the scenarios asked for

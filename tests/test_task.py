@@ -50,7 +50,7 @@ def test_commands_resample_every_10_s_within_ranges():
 
 
 def test_pushes_fire_at_their_interval_with_bounded_magnitude():
-    env = Go1Env(num_envs=8, task=TaskConfig(push_interval_s=0.1, push_max_vel=0.6), seed=2)
+    env = Go1Env(num_envs=8, task=TaskConfig(push_interval_s=0.1, push_max_vel=0.6, push_jitter_s=0.0), seed=2)
     td = env.reset()
     pushes = []
     for step in range(1, 16):
@@ -64,6 +64,38 @@ def test_pushes_fire_at_their_interval_with_bounded_magnitude():
     assert np.abs(pushes).max() <= 0.6 and np.abs(pushes).max() > 0.3
     env.task.set_push(interval_s=0.0)
     assert env.task.push_steps == 0
+
+
+def test_push_jitter_shifts_each_episode_by_one_draw():
+    """With push_jitter_s each robot's pushes come every interval from the episode start, shifted by one
+    draw in [-jitter, +jitter] per episode: different robots at different steps (so at different gait
+    phases, the planner restarting at phase 0), the same robot exactly one interval apart."""
+    n, interval, jitter = 32, 0.2, 0.06  # 10 steps, +-3 steps
+    env = Go1Env(num_envs=n, task=TaskConfig(push_interval_s=interval, push_max_vel=0.6, push_jitter_s=jitter,
+                                             termination="trunk"), seed=3)
+    td = env.reset()
+    fired_at = [[] for _ in range(n)]
+    for step in range(1, 24):
+        before = env.task.last_push.copy()
+        td = env.step(td.set("action", torch.zeros(n, 12)))["next"]
+        assert not td["done"].any()  # the test reads push steps from the episode start
+        for i in np.flatnonzero((before != env.task.last_push).any(1)):
+            fired_at[i].append(step)
+    firsts = np.array([f[0] for f in fired_at])
+    assert ((firsts >= 7) & (firsts <= 13)).all() and len(set(firsts)) >= 5
+    assert all(f[1] - f[0] == 10 for f in fired_at)
+    assert (firsts == 10 + env.task.push_offset).all()
+    with pytest.raises(ValueError, match="push_jitter_s"):
+        TaskConfig(push_jitter_s=-1.0).validate()
+
+
+def test_a_state_saved_before_push_jitter_loads_with_no_shift():
+    env = Go1Env(num_envs=4, task=TaskConfig(push_jitter_s=1.0), seed=0)
+    env.reset()
+    state = env.task.state_dict()
+    del state["arrays"]["push_offset"]  # as in a checkpoint written before push_jitter_s
+    env.task.load_state_dict(state)
+    assert (env.task.push_offset == 0).all()
 
 
 def test_noise_stays_within_bounds():
@@ -134,7 +166,7 @@ def test_air_time_counts_the_swing_at_touchdown():
 def test_leg_odometry_sees_a_push_through_the_planted_feet():
     """A standing robot pushed sideways: its planted feet are dragged through the legs, so the
     leg-odometry estimate (noisy joint readings, gyro, contacts) jumps with the true trunk velocity."""
-    cfg = TaskConfig(push_interval_s=1.0, push_max_vel=1.0, friction_range=(1.25, 1.25),
+    cfg = TaskConfig(push_interval_s=1.0, push_max_vel=1.0, push_jitter_s=0.0, friction_range=(1.25, 1.25),
                      trunk_mass_range=(0.0, 0.0), vx_range=(0.0, 0.0), vy_range=(0.0, 0.0), wz_range=(0.0, 0.0))
     env = Go1Env(num_envs=16, task=cfg, seed=3)
     td = env.reset()

@@ -54,6 +54,10 @@ class TaskConfig:
     friction_range: tuple[float, float] = (0.5, 1.25)  # foot friction coefficient
     push_interval_s: float = 15.0  # 0 disables pushes
     push_max_vel: float = 1.8  # m/s, instant change of trunk v_xy in [-max, max]
+    # each episode's push times shift by one uniform draw in [-jitter, +jitter] s. The planner restarts at
+    # phase 0 with every episode, so with 0 every push lands at the same gait phase (at 1.5 Hz, every 5 s
+    # or 15 s: two phases half a cycle apart); 2 * jitter a whole number of gait periods spreads them evenly
+    push_jitter_s: float = 1.0
     # sensor noise (uniform +- bound, before scaling)
     noise: bool = True
     noise_ang_vel: float = 0.05  # rad/s
@@ -73,6 +77,8 @@ class TaskConfig:
                              f"{list(TERMINATION_CONTACTS)}")
         if self.n_substeps < 1:
             raise ValueError(f"n_substeps must be >= 1, got {self.n_substeps!r}")
+        if self.push_jitter_s < 0:
+            raise ValueError(f"push_jitter_s must be >= 0 s, got {self.push_jitter_s!r}")
         for name in ("vx_range", "vy_range", "wz_range", "trunk_mass_range", "friction_range"):
             lo, hi = getattr(self, name)
             if lo > hi:
@@ -105,6 +111,7 @@ class Go1Task:
         self.resample_steps = max(1, int(round(task_cfg.command_resample_s / self.dt)))
         self.push_steps = int(round(task_cfg.push_interval_s / self.dt)) if task_cfg.push_interval_s > 0 else 0
         self.push_max_vel = task_cfg.push_max_vel
+        self.push_jitter_steps = int(round(task_cfg.push_jitter_s / self.dt))
         self.trunk_body = m.body("trunk").id
         self.trunk_mass0 = float(m.body_mass[self.trunk_body])
         self.foot_geoms = np.array([m.geom(leg).id for leg in K.LEG_NAMES])
@@ -121,6 +128,7 @@ class Go1Task:
         self.air_time, self.last_contact = z(4), np.zeros((n, 4), bool)
         self.leg_velocity = z(3)  # written by observation(): it uses the noisy readings
         self.step_count = np.zeros(n, np.int64)
+        self.push_offset = np.zeros(n, np.int64)  # this episode's push shift [steps]
         self.features: dict[str, np.ndarray] = {}
         self.terminated, self.truncated = np.zeros(n, bool), np.zeros(n, bool)
         self.unstable = np.zeros(n, bool)
@@ -132,7 +140,8 @@ class Go1Task:
 
     _STATE = ("commands", "filtered", "last_action", "prev_action", "q_base", "q_target",
               "last_joint_vel", "joint_acc", "air_time", "last_contact", "step_count",
-              "terminated", "truncated", "unstable", "last_push")
+              "terminated", "truncated", "unstable", "last_push", "push_offset")
+    _STATE_SINCE = {"push_offset": 0}  # added later: a checkpoint without it resumes with this value
 
     def state_dict(self) -> dict:
         """Everything that evolves (arrays, features, RNG, push settings), for exact resume."""
@@ -142,8 +151,9 @@ class Go1Task:
                 "push_max_vel": self.push_max_vel, "num_unstable": self.num_unstable}
 
     def load_state_dict(self, state: dict) -> None:
+        arrays = {**self._STATE_SINCE, **state["arrays"]}
         for k in self._STATE:
-            getattr(self, k)[...] = state["arrays"][k]
+            getattr(self, k)[...] = arrays[k]
         self.features = {k: np.array(v) for k, v in state["features"].items()}
         self.rng.bit_generator.state = state["rng"]
         self.push_steps, self.push_max_vel = int(state["push_steps"]), float(state["push_max_vel"])
@@ -192,6 +202,8 @@ class Go1Task:
         self.joint_acc[ids] = 0.0
         self.air_time[ids] = 0.0
         self.step_count[ids] = 0
+        if self.push_jitter_steps:  # drawn only when on, so runs without it keep their random stream
+            self.push_offset[ids] = r.integers(-self.push_jitter_steps, self.push_jitter_steps + 1, k)
         self.terminated[ids] = self.truncated[ids] = self.unstable[ids] = False
         self._compute_features(first_ids=ids)
 
@@ -241,10 +253,12 @@ class Go1Task:
         self.features[K.COMMANDS] = self.commands.copy()
 
     def _push(self) -> None:
-        """Instant change of trunk v_xy, uniform in [-max, max] (SPEC Sec. 6)."""
+        """Instant change of trunk v_xy, uniform in [-max, max] (SPEC Sec. 6), every push interval
+        from the episode start shifted by the episode's ``push_offset``."""
         if not self.push_steps or not self.cfg.randomize:
             return
-        ids = np.flatnonzero(self.step_count % self.push_steps == 0)
+        s = self.step_count - self.push_offset
+        ids = np.flatnonzero((s > 0) & (s % self.push_steps == 0))
         if len(ids):
             dv = self.rng.uniform(-self.push_max_vel, self.push_max_vel, (len(ids), 2))
             self.backend.qvel[ids, 0:2] += dv  # world-frame trunk velocity
