@@ -296,8 +296,9 @@ def train(cfg: DictConfig) -> dict:
         metrics.update({f"train/{k}": v / n_updates for k, v in stats.items()})
         metrics.update({
             "train/lr": lr, "train/action_std": float(head.log_std.detach().exp().mean()),
-            "train/curriculum_level": curriculum.level, "train/push_interval_s": curriculum.interval_s,
-            "train/push_max_vel": curriculum.max_vel, "time/collect_fps": frames_per_batch / t_collect,
+            "train/curriculum_level": curriculum.level,  # the pushes in force (the curriculum's when it is on)
+            "train/push_interval_s": env.base_env.task.push_steps * env.base_env.task.dt,
+            "train/push_max_vel": env.base_env.task.push_max_vel, "time/collect_fps": frames_per_batch / t_collect,
             "time/update_fps": frames_per_batch * algo.epochs / t_update,
             "time/iteration_s": t_collect + t_update, "train/frames": frames, "train/iteration": it})
         history.append(metrics)

@@ -153,6 +153,16 @@ def test_noise_std_cap_holds_from_the_first_collection(tmp_path):
         T.train(_cfg(*TINY, "algo.noise_std_max=0.0", f"run_dir={tmp_path}"))
 
 
+def test_logged_pushes_are_the_ones_in_force(tmp_path):
+    """With the curriculum off the env's own push setting holds, and the log says so (it used to log the
+    curriculum's unused start value, 15 s, for the reference's 5 s stage)."""
+    hist = T.train(_cfg(*TINY, "curriculum=none", "env.task.push_interval_s=5.0", "env.task.push_max_vel=1.2",
+                        f"run_dir={tmp_path}"))["history"]
+    assert [(h["train/push_interval_s"], h["train/push_max_vel"]) for h in hist] == [(5.0, 1.2)] * 2
+    hist = T.train(_cfg(*TINY, "curriculum.start_interval_s=12.0", f"run_dir={tmp_path}/on"))["history"]
+    assert hist[0]["train/push_interval_s"] == pytest.approx(12.0)
+
+
 def test_adaptive_lr_rule():
     algo = OmegaConf.create({"desired_kl": 0.01, "lr_min": 1e-5, "lr_max": 1e-2})
     assert T.adapt_lr(1e-3, 0.03, algo) == pytest.approx(1e-3 / 1.5)
