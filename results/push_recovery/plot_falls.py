@@ -18,9 +18,10 @@ LABELS = {"blind": "synloco (the paper's observation)", "linvel": "synloco_linve
           "resumed": "synloco resumed exactly (resume=, no restart)",
           "freshrobots": "synloco resumed, fresh robots (diagnostic)",
           "jitter": "synloco, pushes at every phase (push_jitter_s=1)",
-          "jitresumed": "synloco resumed exactly, pushes at every phase"}
+          "jitresumed": "synloco resumed exactly, pushes at every phase",
+          "jitters1": "synloco, pushes at every phase, seed 1"}
 
-COLORS = dict(zip(LABELS, ["C0", "C3", "C2", "C4", "C1", "C5", "C6"]))
+COLORS = dict(zip(LABELS, ["C0", "C3", "C2", "C4", "C1", "C5", "C6", "C7"]))
 
 
 def falls(folder: Path) -> tuple[float, dict]:
