@@ -25,5 +25,5 @@ task:
   friction_range: [0.5, 1.25]
   push_interval_s: 15.0
   push_max_vel: 1.8
-  push_jitter_s: 1.0  # each episode's pushes shift by U(-1, 1) s: all gait phases (0 pushes at two)
+  push_jitter_s: 1.0  # each episode's pushes shift by U(-1, 1) s, so they land at every gait phase (0: at two)
   noise: true
