@@ -34,6 +34,7 @@ LEG_VELOCITY = "leg_velocity"  # (N, 3) trunk velocity estimated from the noisy 
 #   foot contacts by leg odometry (kinematics.leg_odometry), body frame [m/s]: what a robot can measure
 FOOT_COLLISIONS = "foot_collisions"  # (N, 1) number of foot-foot contacts
 PHYSICS_UNSTABLE = "physics_unstable"  # (N, 1) bool, state blew up at this step
+TERMINATED = "terminated"  # (N, 1) bool, torchrl's done key: the episode ended by a fall (not the time limit)
 #   (the env terminates and resets that robot; it never emits NaN)
 
 # ---- read by the env (optional input written by the policy graph) --------

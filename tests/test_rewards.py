@@ -155,6 +155,25 @@ def test_foot_position_stride_scaled_by_command():
         R.FootPosition(foot_position_stride_speed=0.0)
 
 
+def test_foot_position_width_sets_the_lateral_targets():
+    narrow = [[0.2, -0.09, -0.27], [0.2, 0.08, -0.27], [-0.2, -0.05, -0.27], [-0.2, 0.07, -0.27]]  # planner-like
+    wide = [[0.2, -0.125, -0.27], [0.2, 0.125, -0.27], [-0.2, -0.125, -0.27], [-0.2, 0.125, -0.27]]
+    term = R.FootPosition(foot_position_sigma=0.002, foot_position_width=0.25)
+    # feet on the +-0.125 m lines score 4 whatever the planner's lateral targets; x and z still count
+    assert term_value(term, data(foot_pos_b=wide, foot_pos_des_b=narrow)) == pytest.approx(4.0, abs=1e-5)
+    lower = [[x, y, z - 0.02] for x, y, z in wide]
+    assert term_value(term, data(foot_pos_b=lower, foot_pos_des_b=narrow)) == pytest.approx(
+        4 * math.exp(-0.02**2 / 0.002), abs=1e-5)
+    # feet where the planner puts them: each off by its distance to the line
+    off = [0.125 - abs(p[1]) for p in narrow]
+    assert term_value(term, data(foot_pos_b=narrow, foot_pos_des_b=narrow)) == pytest.approx(
+        sum(math.exp(-d**2 / 0.002) for d in off), abs=1e-5)
+    assert term_value(R.FootPosition(foot_position_sigma=0.002), data(foot_pos_b=narrow, foot_pos_des_b=narrow)) == (
+        pytest.approx(4.0))
+    with pytest.raises(ValueError, match="foot_position_width"):
+        R.FootPosition(foot_position_width=-0.1)
+
+
 def test_stride_speed_config_matches_the_cloned_planner():
     """The planner's planted feet sweep back at the speed the stride option is documented with."""
     from synloco.modules.kinematics import foot_positions
@@ -265,6 +284,42 @@ def test_zero_weight_term_is_required_but_never_added():
     assert weighted_sum(td)["reward"].item() == pytest.approx(-0.01)
     with pytest.raises(R.MissingRewardInputError, match="joint_acc"):
         weighted_sum(td.exclude((keys.REWARD_TERMS, "joint_acc")))
+
+
+def test_termination_is_one_at_a_fall_and_costs_its_weight_times_dt():
+    td = TensorDict({"terminated": torch.tensor([[True], [False]])}, batch_size=[2])
+    term = R.Termination()(td)[keys.REWARD_TERMS, "termination"]
+    torch.testing.assert_close(term, torch.tensor([[1.0], [0.0]]))
+    total = R.WeightedRewardSum({"termination": -200.0}, dt=0.02)(td.set((keys.REWARD_TERMS, "termination"), term))
+    torch.testing.assert_close(total["reward"], torch.tensor([[-4.0], [0.0]]))
+    with pytest.raises(R.MissingRewardInputError, match="'terminated'"):
+        R.Termination()(TensorDict({}, batch_size=[2]))
+
+
+def test_only_positive_clips_the_weighted_sum_at_zero():
+    def reward(track, **kw):
+        td = TensorDict({(keys.REWARD_TERMS, "orientation"): torch.tensor([[0.1], [0.1]]),
+                         (keys.REWARD_TERMS, "tracking_lin_vel"): torch.tensor([[track], [0.8]])},
+                        batch_size=[2])
+        return R.WeightedRewardSum({"orientation": -5.0, "tracking_lin_vel": 1.0}, dt=0.02, **kw)(td)["reward"]
+
+    # row 0: -5 * 0.1 + 0.3 = -0.2 (clipped to 0); row 1: -0.5 + 0.8 = 0.3, times dt 0.02
+    torch.testing.assert_close(reward(0.3), torch.tensor([[-0.004], [0.006]]))
+    torch.testing.assert_close(reward(0.3, only_positive=True), torch.tensor([[0.0], [0.006]]))
+    with pytest.raises(TypeError, match="only_positive must be true or false, got 'yes'"):
+        R.WeightedRewardSum({"orientation": -5.0}, only_positive="yes")
+
+
+def test_only_positive_reaches_the_composer_and_survives_clone():
+    composer = R.make_reward_transform(R.PAPER_WEIGHTS, only_positive=True)
+    assert composer.only_positive and composer.clone().only_positive
+    assert not R.make_reward_transform(R.PAPER_WEIGHTS).only_positive
+    env = TransformedEnv(KeyContractEnv(batch_size=[64], seed=3), composer)
+    env.set_seed(3)
+    nxt = env.rollout(4, break_when_any_done=False)["next"]
+    unclipped = 0.02 * sum(w * nxt[keys.REWARD_TERMS, n] for n, w in R.PAPER_WEIGHTS.items())
+    assert (unclipped < 0).any() and (unclipped > 0).any()  # the data has both signs
+    torch.testing.assert_close(nxt["reward"], unclipped.clamp_min(0.0))
 
 
 def test_a_term_does_not_depend_on_the_others():

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import torch
+from tensordict import TensorDict
 from torchrl.envs.utils import check_env_specs
 
 from synloco import keys as K
@@ -126,8 +127,8 @@ def test_trunk_ground_contact_terminates():
     env.backend.qpos[1, 2] = 0.06  # trunk lying on the floor
     env.backend.qpos[1, 3:7] = [0, 1, 0, 0]  # upside down
     env.backend.forward(np.array([1]))
-    td = env.rand_step()
-    assert td["next", "terminated"][:, 0].tolist() == [False, True]
+    td = env.step(TensorDict({"action": torch.zeros(2, 12)}, batch_size=[2]))  # not a random action: it
+    assert td["next", "terminated"][:, 0].tolist() == [False, True]  # can swing a leg that lifts the trunk
     assert not td["next", "truncated"].any()
 
 

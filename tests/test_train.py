@@ -15,6 +15,7 @@ from torchrl.envs.utils import check_env_specs
 import synloco.train as T
 from synloco.checkpoint import CheckpointError
 from synloco.config import policy_config
+from synloco.rewards.compose import RewardComposer
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 EXPERIMENTS = sorted(p.stem for p in Path(CONF, "experiment").glob("*.yaml"))
@@ -143,6 +144,14 @@ def test_trot_stage_is_the_joystick_stage_with_its_reward_readings():
     assert changed == {"tracking_sigma", "foot_position_stride_speed", "foot_position_sigma"}
     assert (cfg.reward.tracking_sigma, cfg.reward.foot_position_stride_speed, cfg.reward.foot_position_sigma) == (
         0.05, 0.93, 0.002)
+
+
+def test_only_positive_reward_is_off_by_default_and_reaches_the_env():
+    for overrides, expected in (((), False), (("reward.only_positive=true",), True)):
+        cfg = _cfg("+experiment=synloco", *overrides)
+        env = T.make_env(cfg, None, num_envs=2)
+        composer = next(t for t in env.transform if isinstance(t, RewardComposer))
+        assert cfg.reward.only_positive is expected and composer.only_positive is expected
 
 
 def test_noise_std_cap_holds_from_the_first_collection(tmp_path):
@@ -318,3 +327,14 @@ def test_warm_start_adds_an_input_without_changing_the_policy(tiny_policy, tmp_p
         T.train(_cfg("+experiment=ablation_no_cpg", *TINY, f"init_from={src}", f"run_dir={tmp_path / 'n'}"))
     with pytest.raises(ValueError, match="give one of them"):
         T.train(_cfg(*TINY, f"init_from={src}", f"resume={src}", f"run_dir={tmp_path / 'r'}"))
+
+
+def test_termination_term_marks_exactly_the_falls_of_the_go1_env():
+    cfg = _cfg("+experiment=synloco", "+reward.terms.termination=-200", "env.task.episode_length_s=1.0")
+    env = T.make_env(cfg, T.make_planner(cfg), num_envs=4)
+    check_env_specs(env)
+    torch.manual_seed(0)
+    nxt = env.rollout(300, break_when_any_done=False)["next"]  # random residuals: the robots fall
+    term, fell = nxt["reward_terms", "termination"], nxt["terminated"]
+    assert fell.sum() > 0 and torch.equal(term.bool(), fell)
+    assert nxt["truncated"].any() and not term[nxt["truncated"]].any()  # the time limit is not a fall

@@ -20,6 +20,11 @@ terms:  # name: weight; weight 0 = computed and logged, not added
   feet_air_time: 1.5
   foot_position: 0.3
 
+# Clip the weighted sum at 0 each step (legged_gym's only_positive_rewards, its default; the paper
+# does not say). Without it a robot losing its balance earns less than nothing per step, so falling
+# early pays (results/push_recovery/README.md, session 8).
+only_positive: false
+
 # Term parameters (each goes to the selected terms that accept it).
 tracking_sigma: 0.25  # [m^2/s^2] linear, [rad^2/s^2] angular velocity tracking
 # SPEC Sec. 5 [resolved]: h* is the Go1's nominal trunk height in the simulator
@@ -35,3 +40,7 @@ foot_position_sigma: 0.02  # [m^2]
 # whatever the command; with a speed here [m/s] the foot target's stride is scaled by
 # v*_x / speed (synloco.rewards.FootPosition). null = the paper's p_d (FK of q_CPG).
 foot_position_stride_speed: null
+# Extension (not in the paper): the cloned planner keeps the dog's narrow stance (feet 0.05-0.10 m
+# from the midline); a width here [m] sets every foot target's lateral position to +-width/2
+# (0.253: the Go1's hips at zero). null = the planner's.
+foot_position_width: null

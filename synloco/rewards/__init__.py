@@ -36,6 +36,7 @@ from synloco.rewards.terms import (
     LinVelZ,
     Orientation,
     SelfCollision,
+    Termination,
     TrackingAngVel,
     TrackingLinVel,
 )
@@ -56,6 +57,7 @@ __all__ = [
     "RewardComposer",
     "RewardTerm",
     "SelfCollision",
+    "Termination",
     "TrackingAngVel",
     "TrackingLinVel",
     "WeightedRewardSum",

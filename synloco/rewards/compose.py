@@ -67,6 +67,13 @@ PAPER_WEIGHTS: dict[str, float] = {
 class WeightedRewardSum(Transform):
     """Writes ``reward = dt * sum_i(weight_i * term_i)`` from the logged terms.
 
+    With ``only_positive`` the sum is clipped at 0 (``reward = dt * max(0, sum)``), as
+    legged_gym's ``only_positive_rewards`` (its default), on which the paper's Isaac Gym
+    training builds; the paper (Sec. IV-B) does not say. Without it a robot that is losing
+    its balance earns less than nothing per step, so ending the episode early pays: the
+    shipped policy, pushed, earned -0.057 per step until it fell against +0.019 when
+    walking (``results/push_recovery/README.md``).
+
     Reads ``("reward_terms", name)`` for each weighted term and *replaces* the
     env's ``"reward"`` (the base env's own reward is discarded). A weight of 0
     is allowed: that term must still be present (it is computed and logged)
@@ -76,6 +83,7 @@ class WeightedRewardSum(Transform):
         weights: ``{term name: weight}``, numbers (bool, str, None rejected).
         dt: policy period [s]; the paper's total is sum(weight * term * dt).
         out_key: the reward key to write.
+        only_positive: clip the total at 0 (see above).
 
     Examples:
         >>> import torch
@@ -86,7 +94,8 @@ class WeightedRewardSum(Transform):
     """
 
     def __init__(
-        self, weights: Mapping[str, float], dt: float = POLICY_DT, out_key: str = "reward"
+        self, weights: Mapping[str, float], dt: float = POLICY_DT, out_key: str = "reward",
+        only_positive: bool = False,
     ):
         if not weights:
             raise ValueError("WeightedRewardSum needs at least one weighted term")
@@ -98,6 +107,9 @@ class WeightedRewardSum(Transform):
         )
         self.weights = checked
         self.dt = check_number("WeightedRewardSum", "dt", dt, positive=True)
+        if not isinstance(only_positive, bool):
+            raise TypeError(f"WeightedRewardSum: only_positive must be true or false, got {only_positive!r}")
+        self.only_positive = only_positive
 
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         total = torch.zeros((*next_tensordict.batch_size, 1), device=next_tensordict.device)
@@ -109,6 +121,8 @@ class WeightedRewardSum(Transform):
                 )
             if weight != 0.0:
                 total = total + weight * term
+        if self.only_positive:
+            total = total.clamp_min(0.0)
         next_tensordict.set(self.out_keys[0], total * self.dt)
         return next_tensordict
 
@@ -126,7 +140,8 @@ class WeightedRewardSum(Transform):
         return reward_spec
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(dt={self.dt}, weights={self.weights})"
+        clip = ", only_positive=True" if self.only_positive else ""
+        return f"{type(self).__name__}(dt={self.dt}, weights={self.weights}{clip})"
 
 
 class RewardComposer(Compose):
@@ -140,10 +155,12 @@ class RewardComposer(Compose):
         terms: the term transforms, with distinct names.
         weights: ``{term name: weight}`` with exactly the terms' names.
         dt: policy period [s].
+        only_positive: clip the weighted sum at 0 (:class:`WeightedRewardSum`).
     """
 
     def __init__(
-        self, terms: Sequence[RewardTerm], weights: Mapping[str, float], dt: float = POLICY_DT
+        self, terms: Sequence[RewardTerm], weights: Mapping[str, float], dt: float = POLICY_DT,
+        only_positive: bool = False,
     ):
         names = [term.name for term in terms]
         if len(set(names)) != len(names):
@@ -152,7 +169,8 @@ class RewardComposer(Compose):
             raise ValueError(
                 f"RewardComposer: weights for {sorted(weights)} but terms {sorted(names)}"
             )
-        super().__init__(*terms, WeightedRewardSum({n: weights[n] for n in names}, dt))
+        super().__init__(*terms, WeightedRewardSum({n: weights[n] for n in names}, dt,
+                                                   only_positive=only_positive))
 
     @property
     def terms(self) -> dict[str, RewardTerm]:
@@ -172,12 +190,18 @@ class RewardComposer(Compose):
     def dt(self) -> float:
         return self.weighted_sum.dt
 
+    @property
+    def only_positive(self) -> bool:
+        return self.weighted_sum.only_positive
+
     def clone(self) -> RewardComposer:
-        return type(self)([t.clone() for t in self.terms.values()], self.weights, self.dt)
+        return type(self)([t.clone() for t in self.terms.values()], self.weights, self.dt,
+                          only_positive=self.only_positive)
 
 
 def make_reward_transform(
-    terms: Mapping[str, float], dt: float = POLICY_DT, **term_params_: object
+    terms: Mapping[str, float], dt: float = POLICY_DT, only_positive: bool = False,
+    **term_params_: object
 ) -> RewardComposer:
     """Builds the reward from ``{term name: weight}`` and flat term parameters.
 
@@ -194,6 +218,8 @@ def make_reward_transform(
             of ``conf/reward/synloco.yaml``. Weight 0: computed and logged,
             not added.
         dt: policy period [s], 0.02 in the paper.
+        only_positive: clip the weighted sum at 0, as legged_gym's
+            ``only_positive_rewards`` (:class:`WeightedRewardSum`).
         **term_params_: e.g. ``tracking_sigma=0.25``, ``base_height_target=0.27``,
             ``base_height_sigma=8.1e-4``, ``air_time_target=0.5``,
             ``air_time_min_command=0.1`` (None: no gate), ``foot_position_sigma=0.02``,
@@ -219,7 +245,7 @@ def make_reward_transform(
     for cls in classes.values():
         accepted = term_params(cls)
         transforms.append(cls(**{p: v for p, v in term_params_.items() if p in accepted}))
-    return RewardComposer(transforms, weights, dt)
+    return RewardComposer(transforms, weights, dt, only_positive=only_positive)
 
 
 def reward_term_means(tensordict: TensorDictBase, prefix: str = "reward/") -> dict[str, float]:

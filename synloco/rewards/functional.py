@@ -73,6 +73,11 @@ def self_collision(foot_collisions: Tensor) -> Tensor:
     return foot_collisions.to(torch.float32)
 
 
+def termination(terminated: Tensor) -> Tensor:
+    """1 where the episode ended by a fall (or a blow-up), 0 otherwise, as float32."""
+    return terminated.to(torch.float32)
+
+
 def feet_air_time(
     air_time: Tensor,
     first_contact: Tensor,
@@ -116,6 +121,17 @@ def scale_stride(foot_pos_des: Tensor, commands: Tensor, centre_x: Tensor, strid
     scale = commands[..., 0:1] / stride_speed  # (*B, 1), broadcast over the feet
     x = centre_x + scale * (foot_pos_des[..., 0] - centre_x)
     return torch.cat([x.unsqueeze(-1), foot_pos_des[..., 1:]], dim=-1)
+
+
+def set_stance_width(foot_pos_des: Tensor, side: Tensor, width: float) -> Tensor:
+    """The desired feet with their lateral position set to ``side * width / 2``.
+
+    ``foot_pos_des`` (*B, F, 3) [m], ``side`` (F,) -1 for a right foot and +1 for
+    a left one, ``width`` [m]: the distance between the left and right feet.
+    Forward and vertical positions are kept.
+    """
+    y = (0.5 * width * side).expand(foot_pos_des.shape[:-1])
+    return torch.stack([foot_pos_des[..., 0], y, foot_pos_des[..., 2]], dim=-1)
 
 
 def foot_position(foot_pos: Tensor, foot_pos_des: Tensor, sigma: float = 0.02) -> Tensor:

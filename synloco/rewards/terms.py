@@ -29,10 +29,11 @@ Examples:
 
 from __future__ import annotations
 
+import torch
 from torch import Tensor
 
 from synloco import keys
-from synloco.modules.kinematics import hip_positions
+from synloco.modules.kinematics import LEG_SIGN_Y, hip_positions
 from synloco.rewards import functional as F
 from synloco.rewards.base import RewardTerm, check_number
 from synloco.rewards.registry import register_term
@@ -188,6 +189,30 @@ class SelfCollision(RewardTerm):
 
 
 @register_term
+class Termination(RewardTerm):
+    """1 at the step an episode ends by a fall, 0 otherwise (not at the time limit).
+
+    Not in the paper's table: legged_gym's ``termination`` term, weight 0 here
+    (logged only). With a negative weight falling costs more than the
+    penalties a robot collects while it fights a push
+    (``results/push_recovery/README.md``, session 8). It reads torchrl's
+    ``"terminated"`` done key, which every torchrl env writes, so it is checked
+    in the data, not in the observation spec.
+    """
+
+    name = "termination"
+
+    def __init__(self):
+        super().__init__(reads=[keys.TERMINATED])
+
+    def check_inputs(self, observation_spec) -> None:
+        pass  # "terminated" is a done key, in every torchrl env's done spec
+
+    def compute(self, terminated: Tensor) -> Tensor:
+        return F.termination(terminated)
+
+
+@register_term
 class FeetAirTime(RewardTerm):
     """Sum over feet of (t_air - 0.5 s), counted at touchdown, paper weight 1.5.
 
@@ -254,16 +279,26 @@ class FootPosition(RewardTerm):
     the target stride matches the commanded speed; the planner itself is
     unchanged. The term then reads ``commands``.
 
+    The cloned planner keeps the dog's narrow stance: its feet sit 0.05-0.10 m
+    from the trunk's midline (the rear right one 0.05 m), where the Go1's legs,
+    hips at zero, stand 0.127 m out. That narrow base tips over under a
+    sideways push. ``foot_position_width`` (an extension, off by default) sets
+    every target foot's lateral position to half that width, right feet at
+    -width/2 and left feet at +width/2 (0.253 m: the Go1's hips at zero).
+
     Args:
         foot_position_sigma: denominator [m^2], 0.02 in the paper.
         foot_position_stride_speed: the planner's stance-foot speed [m/s]
             (0.93 measured on the cloned planner), or None for the paper's p_d.
+        foot_position_width: the target distance between left and right feet
+            [m], or None for the planner's.
     """
 
     name = "foot_position"
 
     def __init__(
-        self, *, foot_position_sigma: float = 0.02, foot_position_stride_speed: float | None = None
+        self, *, foot_position_sigma: float = 0.02, foot_position_stride_speed: float | None = None,
+        foot_position_width: float | None = None,
     ):
         reads = [keys.FOOT_POS_B, keys.FOOT_POS_DES_B]
         if foot_position_stride_speed is not None:
@@ -279,7 +314,13 @@ class FootPosition(RewardTerm):
                 self._owner(), "foot_position_stride_speed", foot_position_stride_speed, positive=True
             )
         )
+        self.width = (
+            None
+            if foot_position_width is None
+            else check_number(self._owner(), "foot_position_width", foot_position_width, positive=True)
+        )
         self._hip_x = hip_positions()[:, 0]  # stride centres (4,) [m], built once, not per step
+        self._side = torch.tensor(LEG_SIGN_Y)  # (4,) right -1, left +1
 
     def compute(
         self, foot_pos_b: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None
@@ -289,4 +330,6 @@ class FootPosition(RewardTerm):
                 raise ValueError("foot_position: commands are required when foot_position_stride_speed is set")
             centre = self._hip_x.to(foot_pos_des_b)  # no copy when dtype and device already match
             foot_pos_des_b = F.scale_stride(foot_pos_des_b, commands, centre, self.stride_speed)
+        if self.width is not None:
+            foot_pos_des_b = F.set_stance_width(foot_pos_des_b, self._side.to(foot_pos_des_b), self.width)
         return F.foot_position(foot_pos_b, foot_pos_des_b, self.sigma)
