@@ -338,3 +338,12 @@ def test_termination_term_marks_exactly_the_falls_of_the_go1_env():
     term, fell = nxt["reward_terms", "termination"], nxt["terminated"]
     assert fell.sum() > 0 and torch.equal(term.bool(), fell)
     assert nxt["truncated"].any() and not term[nxt["truncated"]].any()  # the time limit is not a fall
+
+
+def test_push_stage_is_the_trot_stage_with_pushes_every_5_s_and_the_wide_stance():
+    push, trot = _cfg("+experiment=synloco", "+stage=push"), _cfg("+experiment=synloco", "+stage=trot")
+    assert push.name == "synloco" and push.algo == trot.algo and push.curriculum == trot.curriculum
+    assert {k for k in push.env.task if push.env.task[k] != trot.env.task[k]} == {"push_interval_s"}
+    assert (push.env.task.push_interval_s, push.env.task.push_jitter_s) == (5.0, 1.0)
+    assert {k for k in push.reward if push.reward[k] != trot.reward[k]} == {"foot_position_width"}
+    assert push.reward.foot_position_width == 0.253
