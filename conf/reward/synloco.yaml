@@ -22,7 +22,7 @@ terms:  # name: weight; weight 0 = computed and logged, not added
 
 # Clip the weighted sum at 0 each step (legged_gym's only_positive_rewards, its default; the paper
 # does not say). Without it a robot losing its balance earns less than nothing per step, so falling
-# early pays (results/push_recovery/README.md, session 8).
+# early pays; clipped, the pushed robots fell more, not less (results/push_recovery/README.md, session 8).
 only_positive: false
 
 # Term parameters (each goes to the selected terms that accept it).

@@ -71,8 +71,9 @@ class WeightedRewardSum(Transform):
     legged_gym's ``only_positive_rewards`` (its default), on which the paper's Isaac Gym
     training builds; the paper (Sec. IV-B) does not say. Without it a robot that is losing
     its balance earns less than nothing per step, so ending the episode early pays: the
-    shipped policy, pushed, earned -0.057 per step until it fell against +0.019 when
-    walking (``results/push_recovery/README.md``).
+    shipped policy, pushed, earned -0.081 per step until it fell against +0.032 when
+    walking. Clipping did not help there: it also drops the penalties that steer a pushed
+    robot upright, and falls rose (``results/push_recovery/README.md``, session 8).
 
     Reads ``("reward_terms", name)`` for each weighted term and *replaces* the
     env's ``"reward"`` (the base env's own reward is discarded). A weight of 0
