@@ -7,41 +7,31 @@ just before the fall, time from push to fall.
     MUJOCO_GL=disable python results/push_recovery/diag_falls.py CHECKPOINT [--stochastic]
 """
 import sys, numpy as np, torch
-from hydra import compose, initialize_config_dir
-from pathlib import Path
-from synloco.train import make_planner, make_env
-from synloco.modules.policy import make_actor_critic
-from synloco.config import policy_config
-from synloco.checkpoint import load_checkpoint
-from torchrl.objectives import ClipPPOLoss
 from torchrl.envs.utils import ExplorationType, set_exploration_type
-ov = ["+experiment=synloco", "+stage=trot", "env.task.push_interval_s=5.0", "env.task.push_jitter_s=1.0"]
-with initialize_config_dir(config_dir=str(Path("conf").resolve()), version_base=None):
-    cfg = compose("config", overrides=ov)
+from synloco.eval.metrics import pitch_roll_from_quat
+from synloco.policy_io import load_policy, make_eval_env
+pol = load_policy(sys.argv[1]); policy = pol.policy
+env = make_eval_env(pol, 256, task={"push_interval_s": 5.0, "push_jitter_s": 1.0}, seed=123)
 torch.manual_seed(1)
-planner = make_planner(cfg); env = make_env(cfg, planner, seed=123)
-policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
-ClipPPOLoss(actor, critic).load_state_dict(load_checkpoint(sys.argv[1], None)["loss_module"])
 task = env.base_env.task; b = env.base_env.task.backend
 T = 800; td = env.reset(); events = []; pending = {}
-def rpy(q):
+def yaw(q):  # ZYX Euler yaw of wxyz quaternions (roll and pitch: synloco.eval.metrics)
     w, x, y, z = q.T
-    roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)); pitch = np.arcsin(np.clip(2 * (w * y - z * x), -1, 1))
-    yaw = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)); return roll, pitch, yaw
+    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 with torch.no_grad(), set_exploration_type(ExplorationType.RANDOM if "--stochastic" in sys.argv else ExplorationType.DETERMINISTIC):
     for t in range(T):
         td = policy(td); lp = task.last_push.copy()
         q_before = b.qpos[:, 3:7].copy()
         td, td_next = env.step_and_maybe_reset(td)
         term = td["next", "terminated"].squeeze(-1).numpy()
-        r, p, y = rpy(q_before)
+        p, r = pitch_roll_from_quat(q_before)
         for i in np.flatnonzero(term):
             if i in pending:
                 t0, dvb = pending.pop(i); events.append((dvb[0], dvb[1], t - t0, np.degrees(r[i]), np.degrees(p[i]), 1))
         for i in np.flatnonzero((task.last_push != lp).any(1)):
             if i in pending: events.append((*pending.pop(i)[1], -1, 0, 0, 0))
-            _, _, yaw = rpy(b.qpos[i:i + 1, 3:7]); c, s = np.cos(yaw[0]), np.sin(yaw[0])
-            dv = task.last_push[i]; pending[i] = (t, np.array([c * dv[0] + s * dv[1], -s * dv[0] + c * dv[1]]))
+            a = yaw(b.qpos[i, 3:7]); cy, sy = np.cos(a), np.sin(a)
+            dv = task.last_push[i]; pending[i] = (t, np.array([cy * dv[0] + sy * dv[1], -sy * dv[0] + cy * dv[1]]))
         for i in np.flatnonzero(td["next", "truncated"].squeeze(-1).numpy()): pending.pop(i, None)
         td = td_next
 e = np.array([x for x in events if x[5] == 1]); s = np.array([x for x in events if x[5] == 0])

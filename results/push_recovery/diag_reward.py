@@ -7,24 +7,10 @@ fall) and of those that do not, and each term's weighted share (session 8, READM
     MUJOCO_GL=disable python results/push_recovery/diag_reward.py results/push_recovery/jitter_it2000_resume.pt.gz
 """
 import sys, numpy as np, torch
-from hydra import compose, initialize_config_dir
-from pathlib import Path
-from synloco.train import make_planner, make_env
-from synloco.modules.policy import make_actor_critic
-from synloco.config import policy_config
-from synloco.checkpoint import load_checkpoint
-from torchrl.objectives import ClipPPOLoss
-CONF = str(Path("conf").resolve())
-ov = ["+experiment=synloco", "+stage=trot", "env.task.push_interval_s=5.0", "env.task.push_jitter_s=1.0"]
-with initialize_config_dir(config_dir=CONF, version_base=None):
-    cfg = compose("config", overrides=ov)
+from synloco.policy_io import load_policy, make_eval_env
+pol = load_policy(sys.argv[1]); cfg, policy, critic = pol.cfg, pol.policy, pol.critic
+env = make_eval_env(pol, 256, task={"push_interval_s": 5.0, "push_jitter_s": 1.0}, seed=123)
 torch.manual_seed(1)
-planner = make_planner(cfg)
-env = make_env(cfg, planner, seed=123)
-policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
-loss = ClipPPOLoss(actor, critic)
-ck = load_checkpoint(sys.argv[1], None)
-loss.load_state_dict(ck["loss_module"])
 task = env.base_env.task
 T = 800
 R = np.zeros((T, env.batch_size[0])); D = np.zeros_like(R, bool); P = np.zeros_like(R, bool); V = np.zeros_like(R)

@@ -5,20 +5,10 @@ deterministic actions, the last 6 s of 8 s. Session 8, README.md.
     MUJOCO_GL=disable python results/push_recovery/diag_stance.py CHECKPOINT
 """
 import sys, numpy as np, torch
-from hydra import compose, initialize_config_dir
-from pathlib import Path
-from synloco.train import make_planner, make_env
-from synloco.modules.policy import make_actor_critic
-from synloco.config import policy_config
-from synloco.checkpoint import load_checkpoint
-from torchrl.objectives import ClipPPOLoss
 from torchrl.envs.utils import ExplorationType, set_exploration_type
-ov = ["+experiment=synloco", "+stage=trot", "env.task.push_interval_s=0", "env.task.vx_range=[0.5,0.5]", "env.task.wz_range=[0,0]"] + sys.argv[2:]
-with initialize_config_dir(config_dir=str(Path("conf").resolve()), version_base=None):
-    cfg = compose("config", overrides=ov)
-planner = make_planner(cfg); env = make_env(cfg, planner, num_envs=32, seed=5)
-policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
-ClipPPOLoss(actor, critic).load_state_dict(load_checkpoint(sys.argv[1], None)["loss_module"])
+from synloco.policy_io import load_policy, make_eval_env
+pol = load_policy(sys.argv[1]); policy = pol.policy
+env = make_eval_env(pol, 32, task={"push_interval_s": 0.0, "vx_range": [0.5, 0.5], "wz_range": [0.0, 0.0]}, seed=5)
 with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
     td = env.rollout(400, policy, break_when_any_done=False)["next"][:, 100:]
 c = td["foot_contact"]; act = td["foot_pos_b"]; des = td["foot_pos_des_b"]
