@@ -35,6 +35,7 @@ class PlannerConfig:
     enabled: bool = True  # False: the no-CPG ablation, q = q_default + scale * a
     weights: Optional[str] = None  # planner file; None: the shipped trot weights
     init: str = "cloned"  # "cloned": BC weights; "default_pose": motor layer plays the default pose
+    hip_mean: Optional[float] = None  # [rad] each hip's mean over the cycle; None: the clone's (CPGNetwork.set_hip_mean)
 
 
 @dataclass

@@ -57,9 +57,10 @@ class Planner(nn.Module):
         self.rbf = network.rbf
         self.motor = network.motor
         self.register_buffer("init_state", network.init_state.detach().clone())
+        self.register_buffer("joint_offset", network.joint_offset.detach().clone())  # planner.hip_mean
 
     def forward(self, o: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        return self.motor(self.rbf(o)), self.oscillator(o)
+        return self.motor(self.rbf(o)) + self.joint_offset, self.oscillator(o)
 
 
 class DeployablePolicy(nn.Module):

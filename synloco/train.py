@@ -48,6 +48,7 @@ def make_planner(cfg: DictConfig) -> GaitPlanner | None:
     planner = load_planner(cfg.planner.weights, cpg)
     if cfg.planner.init == "default_pose":
         fit_default_pose(planner)
+    planner.network.set_hip_mean(cfg.planner.get("hip_mean"))  # .get: configs saved before the key
     return planner
 
 

@@ -35,19 +35,20 @@ TINY = ["algo.num_envs=8", "algo.steps_per_env=8", "algo.num_minibatches=2", "al
 
 @pytest.fixture(scope="session")
 def tiny_policy(tmp_path_factory):
-    """``tiny_policy(experiment)``: the checkpoint of a one-iteration run of the real trainer (cached)."""
+    """``tiny_policy(experiment, *overrides)``: the checkpoint of a one-iteration run of the real trainer (cached)."""
     from hydra import compose, initialize_config_dir
 
     import synloco.train as T
 
     cache = {}
 
-    def get(experiment: str = "synloco") -> str:
-        if experiment not in cache:
+    def get(experiment: str = "synloco", *overrides: str) -> str:
+        key = (experiment, *overrides)
+        if key not in cache:
             run = tmp_path_factory.mktemp(f"policy_{experiment}")
             with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
-                cfg = compose("config", overrides=[f"+experiment={experiment}", *TINY, f"run_dir={run}"])
-            cache[experiment] = T.train(cfg)["checkpoint"]
-        return cache[experiment]
+                cfg = compose("config", overrides=[f"+experiment={experiment}", *TINY, *overrides, f"run_dir={run}"])
+            cache[key] = T.train(cfg)["checkpoint"]
+        return cache[key]
 
     return get

@@ -20,12 +20,6 @@ READINGS = (K.COMMANDS, K.BASE_ANG_VEL, K.PROJECTED_GRAVITY, K.JOINT_POS, K.JOIN
 COMMANDS = torch.tensor([[0.5, 0.0, 0.0], [1.0, 0.0, 0.5], [0.0, 0.3, -0.5]])
 
 
-@pytest.fixture(scope="session")
-def checkpoints(tiny_policy):
-    """One-iteration policies of the real trainer: ``{"synloco": path, "ablation_no_cpg": path}``."""
-    return {exp: tiny_policy(exp) for exp in ("synloco", "ablation_no_cpg")}
-
-
 def readings(td):
     return [td.get(k) for k in READINGS]
 
@@ -45,13 +39,21 @@ def env_sequence(pol, steps: int):
     return seq, targets, observations
 
 
-@pytest.mark.parametrize("experiment", ["synloco", "ablation_no_cpg"])
+@pytest.fixture(scope="session")
+def checkpoints(tiny_policy):
+    """One-iteration policies of the real trainer: ``{"synloco": path, "ablation_no_cpg": path, ...}``."""
+    paths = {exp: tiny_policy(exp) for exp in ("synloco", "ablation_no_cpg")}
+    paths["synloco_hip_mean"] = tiny_policy("synloco", "planner.hip_mean=0.0")  # the planner's joint offset
+    return paths
+
+
+@pytest.mark.parametrize("experiment", ["synloco", "ablation_no_cpg", "synloco_hip_mean"])
 def test_exported_reproduces_env_targets_over_steps(checkpoints, experiment):
     pol = load_policy(checkpoints[experiment])
     seq, targets, observations = env_sequence(pol, steps=25)
     eager = DeployablePolicy.from_loaded(pol, batch_size=len(COMMANDS))
     scripted = export_policy(pol, batch_size=len(COMMANDS))
-    assert eager.has_planner == (experiment == "synloco")
+    assert eager.has_planner == (experiment != "ablation_no_cpg")
     with torch.no_grad():
         for r, target, obs in zip(seq, targets, observations):
             torch.testing.assert_close(scripted.observation(*r), obs, atol=1e-6, rtol=0)

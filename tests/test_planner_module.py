@@ -1,5 +1,6 @@
 """GaitPlanner TensorDictModule: keys, primer, partial resets in a Collector, shipped weights (SYNLOCO Sec. III)."""
 
+import numpy as np
 import pytest
 import torch
 from tensordict import TensorDict
@@ -143,3 +144,43 @@ def test_shipped_weights_transfer_to_another_frequency():
     assert (feet_fast - feet_base).norm(dim=-1).max() < 0.005  # [m]
     with pytest.raises(ValueError, match="num_rbf=20"):
         load_default_planner(CPGConfig(num_rbf=10))
+
+
+def test_hip_mean_centres_each_hip_and_keeps_every_swing():
+    """``set_hip_mean(0)``: hip means over the cycle 0, every joint's swing about its mean unchanged,
+    and the feet stand where the Go1's do with the hips at zero (hip + thigh offset, 0.12675 m out)."""
+    net = load_default_planner().network
+    states = net.cycle_states(np.linspace(0.0, 1.0, 200, endpoint=False))
+    with torch.no_grad():
+        clone = net(states)
+        net.set_hip_mean(0.0)
+        wide = net(states)
+    hips = slice(0, 12, 3)
+    assert clone.mean(0)[hips].abs().min() > 0.1  # the clone's hips sit 0.15-0.30 rad inward
+    torch.testing.assert_close(wide.mean(0)[hips], torch.zeros(4), atol=1e-6, rtol=0)
+    torch.testing.assert_close(wide - wide.mean(0), clone - clone.mean(0), atol=1e-6, rtol=0)
+    legs = torch.arange(12).reshape(4, 3)
+    assert torch.equal(wide[:, legs[:, 1:].flatten()], clone[:, legs[:, 1:].flatten()])  # thigh, calf untouched
+    feet_y = kinematics.foot_positions(wide)[..., 1].mean(0)
+    natural = torch.tensor(kinematics.LEG_SIGN_Y) * (kinematics.HIP_Y + kinematics.THIGH_Y)
+    torch.testing.assert_close(feet_y, natural, atol=4e-3, rtol=0)
+    with torch.no_grad():
+        net.set_hip_mean(None)
+        assert torch.equal(net(states), clone)
+
+
+def test_hip_mean_comes_from_the_config_not_the_checkpoint():
+    """The offset is a non-persistent buffer: loading a clone's state dict keeps it, and the state dict
+    (what checkpoints carry) has the same keys with and without it."""
+    import synloco.train as T
+    from omegaconf import OmegaConf
+
+    clone = load_default_planner().network
+    cfg = OmegaConf.create({"planner": {"enabled": True, "weights": None, "init": "cloned", "hip_mean": 0.0},
+                            "cpg": CPGConfig().to_dict()})
+    wide = T.make_planner(cfg).network
+    assert set(wide.state_dict()) == set(clone.state_dict())
+    wide.load_state_dict(clone.state_dict())
+    torch.testing.assert_close(wide.cycle_mean()[0::3], torch.zeros(4), atol=1e-6, rtol=0)
+    del cfg.planner["hip_mean"]  # a config saved before the key: the clone's stance
+    torch.testing.assert_close(T.make_planner(cfg).network.cycle_mean(), clone.cycle_mean(), atol=0, rtol=0)

@@ -6,6 +6,11 @@ positions, legs FR, FL, RR, RL x (hip, thigh, calf) [rad]. The motor layer
 has no bias because the kernels tile the whole cycle, so a constant pose is
 already a weighted sum of them; its weights are fitted by behaviour cloning
 (``synloco.bc``) and start at zero.
+
+``joint_offset`` (12,) is added to the motor layer's output. It is zero unless
+:meth:`CPGNetwork.set_hip_mean` sets it, and it is a non-persistent buffer: it
+comes from the config (``planner.hip_mean``), never from a checkpoint, so the
+cloned motor weights that checkpoints carry stay the clone's.
 """
 
 from __future__ import annotations
@@ -37,6 +42,7 @@ class CPGNetwork(nn.Module):
         self.motor = nn.Linear(cfg.num_rbf, cfg.num_joints, bias=False)
         nn.init.zeros_(self.motor.weight)
         self.register_buffer("init_state", torch.tensor(self.cycle.init_state.tolist(), dtype=torch.float32))
+        self.register_buffer("joint_offset", torch.zeros(cfg.num_joints), persistent=False)
 
     @property
     def steps_per_cycle(self) -> float:
@@ -56,7 +62,30 @@ class CPGNetwork(nn.Module):
         return self.rbf(o)
 
     def forward(self, o: torch.Tensor) -> torch.Tensor:
-        return self.motor(self.rbf(o))
+        return self.motor(self.rbf(o)) + self.joint_offset
+
+    @torch.no_grad()
+    def cycle_mean(self, num_phases: int = 200) -> torch.Tensor:
+        """Each joint's mean over one cycle of the limit cycle, (num_joints,) [rad]."""
+        return self(self.cycle_states(np.linspace(0.0, 1.0, num_phases, endpoint=False))).mean(0)
+
+    @torch.no_grad()
+    def set_hip_mean(self, hip_mean: float | None) -> None:
+        """Shift each hip (abduction) joint so that its mean over the cycle is ``hip_mean`` [rad].
+
+        An extension, not in the paper: the dog's stance is narrow, and the clone's hips sit
+        0.15-0.30 rad inward on average, so its feet stand 0.05-0.10 m from the midline where
+        the Go1's stand 0.127 m out with the hips at zero (``results/push_recovery/``). 0.0 gives
+        the planner the Go1's own stance width and keeps every joint's swing about its mean;
+        the thigh and calf joints are untouched. None removes the shift.
+        """
+        self.joint_offset.zero_()
+        if hip_mean is None:
+            return
+        if self.cfg.num_joints != 12:
+            raise ValueError(f"set_hip_mean needs the Go1's 12 joints, this planner has {self.cfg.num_joints}")
+        hips = torch.arange(0, 12, 3)
+        self.joint_offset[hips] = float(hip_mean) - self.cycle_mean()[hips]
 
     def cycle_states(self, phases: np.ndarray | torch.Tensor) -> torch.Tensor:
         """States on the limit cycle at phases in [0, 1] (0 = ``init_state``), (..., 2)."""
