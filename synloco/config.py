@@ -36,6 +36,7 @@ class PlannerConfig:
     weights: Optional[str] = None  # planner file; None: the shipped trot weights
     init: str = "cloned"  # "cloned": BC weights; "default_pose": motor layer plays the default pose
     hip_mean: Optional[float] = None  # [rad] each hip's mean over the cycle; None: the clone's (CPGNetwork.set_hip_mean)
+    stance_width: Optional[float] = None  # [m] feet moved out to +-width/2; None: the clone's (set_stance_width)
 
 
 @dataclass
@@ -121,6 +122,9 @@ def validate(cfg) -> None:
         raise ValueError(f"Unknown logger.mode {cfg.logger.mode!r}; valid choices: ['online', 'offline', 'disabled']")
     if cfg.reward is None or "terms" not in cfg.reward:
         raise ValueError("reward config has no 'terms'; pick one of conf/reward/*.yaml, e.g. reward=synloco")
+    if cfg.planner.get("hip_mean") is not None and cfg.planner.get("stance_width") is not None:
+        raise ValueError(f"planner.hip_mean={cfg.planner.hip_mean} and planner.stance_width={cfg.planner.stance_width} "
+                         "both set the planner's stance: give one of them")
     if cfg.get("resume") and cfg.get("init_from"):
         raise ValueError(f"resume={cfg.resume!r} continues a run, init_from={cfg.init_from!r} starts a new one "
                          "from its networks: give one of them")

@@ -48,7 +48,11 @@ def make_planner(cfg: DictConfig) -> GaitPlanner | None:
     planner = load_planner(cfg.planner.weights, cpg)
     if cfg.planner.init == "default_pose":
         fit_default_pose(planner)
-    planner.network.set_hip_mean(cfg.planner.get("hip_mean"))  # .get: configs saved before the key
+    # .get: configs saved before the keys; config.validate refuses both at once
+    if cfg.planner.get("stance_width") is not None:
+        planner.network.set_stance_width(cfg.planner.stance_width)
+    else:
+        planner.network.set_hip_mean(cfg.planner.get("hip_mean"))
     return planner
 
 
@@ -74,6 +78,11 @@ def make_env(cfg: DictConfig, planner: GaitPlanner | None, num_envs: int | None 
     reward = OmegaConf.to_container(cfg.reward, resolve=True)
     reward = {k: v for k, v in reward.items() if not k.startswith("_")}
     reward["dt"] = base.control_dt
+    if "swing_contact" in reward["terms"] and reward.get("swing_z") is None:
+        if planner is None:
+            raise ValueError("reward term 'swing_contact' needs the planner's swing (planner.enabled=true) "
+                             "or reward.swing_z, four body-frame heights [m]")
+        reward["swing_z"] = planner.network.swing_heights()
     transforms = [InitTracker()]
     if planner is not None:
         transforms.append(planner.make_tensordict_primer())

@@ -43,11 +43,11 @@ def env_sequence(pol, steps: int):
 def checkpoints(tiny_policy):
     """One-iteration policies of the real trainer: ``{"synloco": path, "ablation_no_cpg": path, ...}``."""
     paths = {exp: tiny_policy(exp) for exp in ("synloco", "ablation_no_cpg")}
-    paths["synloco_hip_mean"] = tiny_policy("synloco", "planner.hip_mean=0.0")  # the planner's joint offset
+    paths["synloco_stance"] = tiny_policy("synloco", "planner.stance_width=0.2535")  # the planner's joint offset
     return paths
 
 
-@pytest.mark.parametrize("experiment", ["synloco", "ablation_no_cpg", "synloco_hip_mean"])
+@pytest.mark.parametrize("experiment", ["synloco", "ablation_no_cpg", "synloco_stance"])
 def test_exported_reproduces_env_targets_over_steps(checkpoints, experiment):
     pol = load_policy(checkpoints[experiment])
     seq, targets, observations = env_sequence(pol, steps=25)

@@ -184,3 +184,36 @@ def test_hip_mean_comes_from_the_config_not_the_checkpoint():
     torch.testing.assert_close(wide.cycle_mean()[0::3], torch.zeros(4), atol=1e-6, rtol=0)
     del cfg.planner["hip_mean"]  # a config saved before the key: the clone's stance
     torch.testing.assert_close(T.make_planner(cfg).network.cycle_mean(), clone.cycle_mean(), atol=0, rtol=0)
+
+
+def test_stance_width_moves_the_feet_out_and_keeps_their_path():
+    """``set_stance_width(w)``: the feet stand within 5 mm of +-w/2 on average, within 3 mm of the clone's
+    mean height and fore-aft place, and swing as high; the hips' means land where ``set_hip_mean(0)``
+    puts them at the Go1's own width."""
+    net = load_default_planner().network
+    states = net.cycle_states(np.linspace(0.0, 1.0, 200, endpoint=False))
+    with torch.no_grad():
+        clone = kinematics.foot_positions(net(states))
+        for width in (0.2535, 0.22):
+            net.set_stance_width(width)
+            feet = kinematics.foot_positions(net(states))
+            sign = torch.tensor(kinematics.LEG_SIGN_Y)
+            torch.testing.assert_close(feet[..., 1].mean(0), sign * width / 2, atol=5e-3, rtol=0)
+            torch.testing.assert_close(feet[..., [0, 2]].mean(0), clone[..., [0, 2]].mean(0), atol=3e-3, rtol=0)
+            lift, lift_clone = (f[..., 2].max(0).values - f[..., 2].min(0).values for f in (feet, clone))
+            torch.testing.assert_close(lift, lift_clone, atol=1e-2, rtol=0)
+        net.set_stance_width(0.2535)
+        hips = net.cycle_mean()[0::3]
+        net.set_hip_mean(0.0)
+        torch.testing.assert_close(hips, net.cycle_mean()[0::3], atol=0.01, rtol=0)
+
+
+def test_stance_width_and_hip_mean_together_are_refused():
+    from synloco.config import validate
+    from hydra import compose, initialize_config_dir
+    from pathlib import Path
+
+    with initialize_config_dir(config_dir=str(Path(__file__).resolve().parents[1] / "conf"), version_base=None):
+        cfg = compose("config", overrides=["planner.hip_mean=0.0", "planner.stance_width=0.2535"])
+    with pytest.raises(ValueError, match="planner.hip_mean=0.0 and planner.stance_width=0.2535"):
+        validate(cfg)

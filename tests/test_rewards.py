@@ -174,6 +174,44 @@ def test_foot_position_width_sets_the_lateral_targets():
         R.FootPosition(foot_position_width=-0.1)
 
 
+def test_swing_contact_counts_the_feet_down_in_their_planned_swing():
+    swing_z = [-0.22, -0.22, -0.24, -0.24]
+    planned = [[0.2, -0.1, -0.20], [0.2, 0.1, -0.25], [-0.2, -0.1, -0.23], [-0.2, 0.1, -0.26]]  # FR, RR in swing
+    term = R.SwingContact(swing_z=swing_z)
+    go = [0.5, 0.0, 0.0]
+    # FR and RR planned high: each counts only while it touches the ground
+    for contact, expected in (([True] * 4, 2.0), ([False, True, True, True], 1.0), ([False, True, False, True], 0.0),
+                              ([True, False, False, False], 1.0)):
+        assert term_value(term, data(foot_contact=contact, foot_pos_des_b=planned, commands=go)) == expected
+    # gated like the air-time term: 0 for a robot told to stand, counted again without the gate
+    still = data(foot_contact=[True] * 4, foot_pos_des_b=planned, commands=[0.05, 0.0, 0.3])
+    assert term_value(term, still) == 0.0
+    assert term_value(R.SwingContact(swing_z=swing_z, air_time_min_command=None), still) == 2.0
+    # weight -0.5 at dt 0.02: two feet dragged cost 0.02 per step
+    td = data(foot_contact=[True] * 4, foot_pos_des_b=planned, commands=go)
+    td = td.set((keys.REWARD_TERMS, "swing_contact"), term(td)[keys.REWARD_TERMS, "swing_contact"])
+    torch.testing.assert_close(R.WeightedRewardSum({"swing_contact": -0.5}, dt=0.02)(td)["reward"],
+                               torch.tensor([[-0.02]]))
+    with pytest.raises(ValueError, match="swing_z must be 4 body-frame heights"):
+        R.SwingContact()
+
+
+def test_swing_heights_of_the_planner_split_each_foot_path_in_half():
+    """make_env's default thresholds: each foot's mid height, and the clone's feet spend part of the cycle above it."""
+    import numpy as np
+
+    from synloco.modules.kinematics import foot_positions
+    from synloco.modules.planner import load_default_planner
+
+    net = load_default_planner().network
+    z_mid = torch.tensor(net.swing_heights())
+    with torch.no_grad():
+        z = foot_positions(net(net.cycle_states(np.linspace(0, 1, 400, endpoint=False))))[..., 2]
+    torch.testing.assert_close(z_mid, (z.min(0).values + z.max(0).values) / 2, atol=2e-3, rtol=0)
+    above = (z > z_mid).float().mean(0)
+    assert ((above > 0.15) & (above < 0.6)).all(), above  # a swing, not the whole cycle
+
+
 def test_stride_speed_config_matches_the_cloned_planner():
     """The planner's planted feet sweep back at the speed the stride option is documented with."""
     from synloco.modules.kinematics import foot_positions
@@ -188,10 +226,18 @@ def test_stride_speed_config_matches_the_cloned_planner():
     assert stance_speed == pytest.approx(0.93, abs=0.03)
 
 
+#: the parameters a term cannot do without (the others have defaults)
+REQUIRED = {"swing_contact": {"swing_z": [-0.226, -0.217, -0.244, -0.231]}}
+
+
+def make_term(name: str):
+    return R.get_term_class(name)(**REQUIRED.get(name, {}))
+
+
 def test_terms_keep_leading_batch_dims():
     td = KeyContractEnv(batch_size=[6]).reset().reshape(2, 3)
-    for name, cls in R.TERM_REGISTRY.items():
-        assert cls()(td)[keys.REWARD_TERMS, name].shape == (2, 3, 1), name
+    for name in R.TERM_REGISTRY:
+        assert make_term(name)(td)[keys.REWARD_TERMS, name].shape == (2, 3, 1), name
 
 
 def test_wrong_input_shape_is_an_error_naming_the_term():
@@ -218,7 +264,7 @@ def test_bad_term_parameters(make):
 
 @pytest.mark.parametrize("name", sorted(R.TERM_REGISTRY))
 def test_each_term_alone_passes_check_env_specs(name):
-    env = TransformedEnv(KeyContractEnv(batch_size=[3]), R.get_term_class(name)())
+    env = TransformedEnv(KeyContractEnv(batch_size=[3]), make_term(name))
     check_env_specs(env)
     td = env.rollout(2)
     for value in (td[keys.REWARD_TERMS, name], td["next", keys.REWARD_TERMS, name]):

@@ -347,3 +347,17 @@ def test_push_stage_is_the_trot_stage_with_pushes_every_5_s_and_the_wide_stance(
     assert (push.env.task.push_interval_s, push.env.task.push_jitter_s) == (5.0, 1.0)
     assert {k for k in push.reward if push.reward[k] != trot.reward[k]} == {"foot_position_width"}
     assert push.reward.foot_position_width == 0.253
+
+
+def test_swing_contact_takes_its_thresholds_from_the_planner():
+    from synloco.rewards import SwingContact
+
+    cfg = _cfg("+experiment=synloco", "+reward.terms.swing_contact=-0.5", "planner.stance_width=0.2535")
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner, num_envs=2)
+    composer = next(t for t in env.transform if isinstance(t, RewardComposer))
+    term = composer.terms["swing_contact"]
+    assert isinstance(term, SwingContact)
+    torch.testing.assert_close(term.swing_z, torch.tensor(planner.network.swing_heights()))
+    with pytest.raises(ValueError, match="'swing_contact' needs the planner"):
+        T.make_env(_cfg("+experiment=ablation_no_cpg", "+reward.terms.swing_contact=-0.5"), None, num_envs=2)

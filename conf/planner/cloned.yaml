@@ -2,7 +2,10 @@
 enabled: true
 weights: null
 init: cloned
-# Extension (not in the paper): each hip's mean over the gait cycle [rad]. The cloned dog's hips sit
-# 0.15-0.30 rad inward (its feet 0.05-0.10 m from the midline); 0.0 gives the planner the Go1's own
-# stance (feet at +-0.127 m), keeping every joint's swing. null = the clone's.
+# Extensions (not in the paper), at most one of them: the planner's stance. The cloned dog's hips sit
+# 0.15-0.30 rad inward, its feet 0.05-0.10 m from the midline; the Go1's legs stand 0.127 m out.
+# stance_width [m]: the feet moved out to +-width/2 (0.2535: the Go1's), their path in x and z kept
+# (a constant joint offset from inverse kinematics). hip_mean [rad]: each hip's mean over the cycle
+# (0.0: about the Go1's width, the trunk about 1 cm lower). null = the clone's.
+stance_width: null
 hip_mean: null

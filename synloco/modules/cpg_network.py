@@ -76,18 +76,56 @@ class CPGNetwork(nn.Module):
         An extension, not in the paper: the dog's stance is narrow, and the clone's hips sit
         0.15-0.30 rad inward on average, so its feet stand 0.05-0.10 m from the midline where
         the Go1's stand 0.127 m out with the hips at zero (``results/push_recovery/``). 0.0 gives
-        the planner the Go1's own stance width and keeps every joint's swing about its mean;
-        the thigh and calf joints are untouched. None removes the shift.
+        the planner about the Go1's stance width; the thigh and calf joints are untouched, so
+        the abducted legs hold the trunk about 1 cm lower (:meth:`set_stance_width` does not).
+        None removes the shift.
         """
         self.joint_offset.zero_()
         if hip_mean is None:
             return
-        if self.cfg.num_joints != 12:
-            raise ValueError(f"set_hip_mean needs the Go1's 12 joints, this planner has {self.cfg.num_joints}")
+        self._check_go1()
         hips = torch.arange(0, 12, 3)
         self.joint_offset[hips] = float(hip_mean) - self.cycle_mean()[hips]
+
+    @torch.no_grad()
+    def set_stance_width(self, width: float | None) -> None:
+        """Move the feet outward so that they stand ``width`` apart [m], keeping their path in x and z.
+
+        An extension, not in the paper (see :meth:`set_hip_mean` for why). The offset is one
+        constant per joint: inverse kinematics of the mean pose's feet with their lateral
+        positions set to +-width/2, minus the mean pose. Over the cycle the feet then stand
+        within 5 mm of +-width/2 on average and within 3 mm of the clone's mean height.
+        0.2535 is the Go1's own stance (hips at zero: the hip and thigh offsets, 0.12675 m
+        out). None removes the offset.
+        """
+        from synloco.modules import kinematics
+
+        self.joint_offset.zero_()
+        if width is None:
+            return
+        self._check_go1()
+        mean = self.cycle_mean()
+        feet = kinematics.foot_positions(mean.reshape(1, 12))[0]
+        feet[:, 1] = torch.tensor(kinematics.LEG_SIGN_Y) * (float(width) / 2.0)
+        self.joint_offset.copy_(kinematics.inverse_kinematics(feet[None])[0] - mean)
 
     def cycle_states(self, phases: np.ndarray | torch.Tensor) -> torch.Tensor:
         """States on the limit cycle at phases in [0, 1] (0 = ``init_state``), (..., 2)."""
         phases = torch.as_tensor(phases, dtype=torch.float64).numpy()
         return torch.as_tensor(self.cycle.points(phases), dtype=torch.float32, device=self.init_state.device)
+
+    @torch.no_grad()
+    def swing_heights(self, num_phases: int = 200) -> list[float]:
+        """Each foot's mid height between its lowest and highest planned point, body frame [m] (FR, FL, RR, RL).
+
+        Above it the foot's plan is in the upper half of its swing (the ``swing_contact`` reward term).
+        """
+        from synloco.modules import kinematics
+
+        self._check_go1()
+        z = kinematics.foot_positions(self(self.cycle_states(np.linspace(0.0, 1.0, num_phases, endpoint=False))))[..., 2]
+        return ((z.min(0).values + z.max(0).values) / 2).tolist()
+
+    def _check_go1(self) -> None:
+        if self.cfg.num_joints != 12:
+            raise ValueError(f"a stance offset needs the Go1's 12 joints, this planner has {self.cfg.num_joints}")

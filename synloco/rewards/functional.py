@@ -78,6 +78,31 @@ def termination(terminated: Tensor) -> Tensor:
     return terminated.to(torch.float32)
 
 
+def swing_contact(
+    contact: Tensor,
+    foot_pos_des: Tensor,
+    swing_z: Tensor,
+    commands: Tensor | None = None,
+    min_command: float | None = 0.1,
+) -> Tensor:
+    """Number of feet on the ground while their planned path is high: sum over f of
+    contact_f * [z_des,f > swing_z,f], optionally gated on the command.
+
+    Args:
+        contact: (*B, F) bool, the foot touches the ground.
+        foot_pos_des: (*B, F, 3) the planned foot positions, body frame [m].
+        swing_z: (F,) body-frame height above which a foot's plan is in swing [m].
+        commands: (*B, 3); with ``min_command``, 0 where ||v*_xy|| <= min_command.
+    """
+    in_swing = foot_pos_des[..., 2] > swing_z.to(foot_pos_des.dtype)
+    value = torch.sum((contact & in_swing).to(torch.float32), dim=-1, keepdim=True)
+    if min_command is not None:
+        if commands is None:
+            raise ValueError("swing_contact: commands are required when min_command is set")
+        value = value * (torch.linalg.vector_norm(commands[..., :2], dim=-1, keepdim=True) > min_command)
+    return value
+
+
 def feet_air_time(
     air_time: Tensor,
     first_contact: Tensor,

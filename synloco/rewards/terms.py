@@ -213,6 +213,49 @@ class Termination(RewardTerm):
 
 
 @register_term
+class SwingContact(RewardTerm):
+    """Feet on the ground while the planner lifts them: an extension, not in the paper's table.
+
+    The value is the number of feet in contact (``foot_contact``) while their
+    planned height (``foot_pos_des_b``, FK of q_CPG) is above ``swing_z``, each
+    foot's mid height between its lowest and highest planned point over the
+    cycle: so a foot dragged through the upper half of its planned swing
+    counts 1 per step. Use a negative weight (``+reward.terms.swing_contact=-0.5``).
+    Without it the trained policies keep the rear feet down at 0.25-0.5 m/s
+    (in contact in 94-100 % of their planned swing, ``results/push_recovery/``
+    session 9), which neither the air-time nor the foot-position term prevents.
+    It is gated like the air-time term (``air_time_min_command``): the planner
+    steps whatever the command, and a robot told to stand is not charged.
+
+    Args:
+        swing_z: the four feet's swing thresholds, body frame [m] (FR, FL, RR,
+            RL). ``synloco.train.make_env`` fills them from the planner
+            (``CPGNetwork.swing_heights``) when the config leaves them null.
+        air_time_min_command: gate on ||v*_xy|| [m/s], or None for no gate.
+    """
+
+    name = "swing_contact"
+
+    def __init__(self, *, swing_z=None, air_time_min_command: float | None = 0.1):
+        reads = [keys.FOOT_CONTACT, keys.FOOT_POS_DES_B]
+        if air_time_min_command is not None:
+            reads.append(keys.COMMANDS)
+        super().__init__(reads=reads)
+        if swing_z is None or len(swing_z) != 4:
+            raise ValueError(f"{self._owner()}: swing_z must be 4 body-frame heights [m] (FR, FL, RR, RL), got "
+                             f"{swing_z!r}; with a planner, leave it null and synloco.train.make_env fills it")
+        self.swing_z = torch.tensor([check_number(self._owner(), "swing_z", z) for z in swing_z])
+        self.min_command = (
+            None
+            if air_time_min_command is None
+            else check_number(self._owner(), "air_time_min_command", air_time_min_command)
+        )
+
+    def compute(self, foot_contact: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None) -> Tensor:
+        return F.swing_contact(foot_contact, foot_pos_des_b, self.swing_z, commands, self.min_command)
+
+
+@register_term
 class FeetAirTime(RewardTerm):
     """Sum over feet of (t_air - 0.5 s), counted at touchdown, paper weight 1.5.
 
