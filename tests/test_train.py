@@ -349,6 +349,15 @@ def test_push_stage_is_the_trot_stage_with_pushes_every_5_s_and_the_wide_stance(
     assert push.reward.foot_position_width == 0.253
 
 
+def test_swing_stage_is_the_push_stage_with_the_planner_stance_and_the_swing_term():
+    swing, push = _cfg("+experiment=synloco", "+stage=swing"), _cfg("+experiment=synloco", "+stage=push")
+    assert swing.name == "synloco" and swing.env == push.env and swing.algo == push.algo
+    assert {k for k in swing.planner if swing.planner[k] != push.planner[k]} == {"stance_width"}
+    assert swing.planner.stance_width == 0.2535 and swing.reward.foot_position_width is None
+    assert {k: swing.reward.terms[k] for k in swing.reward.terms if swing.reward.terms.get(k) != push.reward.terms.get(k)} == {
+        "foot_position": 0.6, "swing_contact": -1.0}
+
+
 def test_swing_contact_takes_its_thresholds_from_the_planner():
     from synloco.rewards import SwingContact
 
