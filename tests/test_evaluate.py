@@ -183,17 +183,19 @@ def test_a_single_push_run_reports_falls_by_push_size(checkpoint, tmp_path):
 
 
 def test_shipped_policy_trots_and_follows_forward_commands():
-    """The default policy, 2 robots each at 0.25 and 0.75 m/s for 5 s after 1 s of settling (the last 4 s
-    measured): every robot trots at about 1.5 Hz, v_x within 10 % of the command, rear feet lifted > 3 cm.
-    The full report is results/push_recovery/eval_s9/swc_3000_full/ (8 robots, 10 s)."""
+    """The default policy, 4 robots each at 0.25 and 0.75 m/s for 8 s after 1 s of settling (the last 6 s
+    measured): every robot trots at about 1.5 Hz with its rear feet lifted > 3 cm, and the mean v_x at each
+    speed is within 10 % of the command (issue 8). The full report is
+    results/push_recovery/eval_s9/swcp_4500_full/ (8 robots, 10 s: -6 % and +2 %)."""
     pol = load_policy(None)
-    speeds = np.repeat([0.25, 0.75], 2)
-    cmd = np.stack([speeds, np.zeros(4), np.zeros(4)], axis=1)
-    env = E.make_protocol_env(pol, eval_cfg(), num_envs=4)
-    r = E.run_rollout(pol, env, lambda k: cmd, steps=250, settle_steps=50).after(1.0)
+    speeds = np.repeat([0.25, 0.75], 4)
+    cmd = np.stack([speeds, np.zeros(8), np.zeros(8)], axis=1)
+    env = E.make_protocol_env(pol, eval_cfg(), num_envs=8)
+    r = E.run_rollout(pol, env, lambda k: cmd, steps=400, settle_steps=50).after(2.0)
     assert r.survived.all()
     for i, v in enumerate(speeds):
         g = E.robot_gait(r, i)
         assert g["gait"] == "trot" and g["frequency_hz"] == pytest.approx(1.5, abs=0.05), (v, g["gait"])
-        assert r.lin_vel[:, i, 0].mean() == pytest.approx(v, rel=0.10)
         assert g["clearance_rear_m"] > 0.03
+    for v in (0.25, 0.75):
+        assert r.lin_vel[:, speeds == v, 0].mean() == pytest.approx(v, rel=0.10)

@@ -3,7 +3,8 @@
 # planner's feet on the Go1's own stance width instead of the reward's (planner.stance_width), the foot
 # term at twice the paper's weight, and the swing-contact term, which charges feet left on the ground
 # while the planner lifts them. The shipped policy is 1000 iterations of it resumed from the push-trained
-# run at 2000 (results/push_recovery/README.md, session 9: a trot at every speed, falls 23.4 -> 9.4 %).
+# run at 2000 (a trot at every speed, falls 23.4 -> 9.4 %), then 1500 with env.task.push_interval_s=2.5
+# (7.0 %; results/push_recovery/README.md, session 9).
 #   python -m synloco.train +experiment=synloco +stage=swing resume=runs/<run>/checkpoint_last.pt
 defaults:
   - push
