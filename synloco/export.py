@@ -57,7 +57,7 @@ class Planner(nn.Module):
         self.rbf = network.rbf
         self.motor = network.motor
         self.register_buffer("init_state", network.init_state.detach().clone())
-        self.register_buffer("joint_offset", network.joint_offset.detach().clone())  # planner.hip_mean
+        self.register_buffer("joint_offset", network.joint_offset.detach().clone())  # planner.stance_width
 
     def forward(self, o: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         return self.motor(self.rbf(o)) + self.joint_offset, self.oscillator(o)

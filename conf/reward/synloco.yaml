@@ -45,6 +45,6 @@ foot_position_stride_speed: null
 # (0.253: the Go1's hips at zero). null = the planner's.
 foot_position_width: null
 # Extension (not in the paper; its term swing_contact is off unless added, e.g.
-# +reward.terms.swing_contact=-0.5): the feet's body-frame heights [m] (FR, FL, RR, RL) above which the
+# +reward.terms.swing_contact=-1.0, or +stage=swing): the feet's body-frame heights [m] (FR, FL, RR, RL) above which the
 # planner's foot is in swing. null = each foot's mid height over the planner's cycle (make_env).
 swing_z: null

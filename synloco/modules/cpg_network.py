@@ -8,9 +8,10 @@ already a weighted sum of them; its weights are fitted by behaviour cloning
 (``synloco.bc``) and start at zero.
 
 ``joint_offset`` (12,) is added to the motor layer's output. It is zero unless
-:meth:`CPGNetwork.set_hip_mean` sets it, and it is a non-persistent buffer: it
-comes from the config (``planner.hip_mean``), never from a checkpoint, so the
-cloned motor weights that checkpoints carry stay the clone's.
+:meth:`CPGNetwork.set_stance_width` or :meth:`CPGNetwork.set_hip_mean` sets it,
+and it is a non-persistent buffer: it comes from the config
+(``planner.stance_width``, ``planner.hip_mean``), never from a checkpoint, so
+the cloned motor weights that checkpoints carry stay the clone's.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from synloco.modules import kinematics
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.oscillator import SO2Oscillator, limit_cycle
 from synloco.modules.rbf import RBFLayer, cycle_centres
@@ -65,9 +67,13 @@ class CPGNetwork(nn.Module):
         return self.motor(self.rbf(o)) + self.joint_offset
 
     @torch.no_grad()
+    def cycle_joints(self, num_phases: int = 200) -> torch.Tensor:
+        """The joints at ``num_phases`` evenly spaced phases of one cycle, (num_phases, num_joints) [rad]."""
+        return self(self.cycle_states(np.linspace(0.0, 1.0, num_phases, endpoint=False)))
+
     def cycle_mean(self, num_phases: int = 200) -> torch.Tensor:
         """Each joint's mean over one cycle of the limit cycle, (num_joints,) [rad]."""
-        return self(self.cycle_states(np.linspace(0.0, 1.0, num_phases, endpoint=False))).mean(0)
+        return self.cycle_joints(num_phases).mean(0)
 
     @torch.no_grad()
     def set_hip_mean(self, hip_mean: float | None) -> None:
@@ -98,8 +104,6 @@ class CPGNetwork(nn.Module):
         0.2535 is the Go1's own stance (hips at zero: the hip and thigh offsets, 0.12675 m
         out). None removes the offset.
         """
-        from synloco.modules import kinematics
-
         self.joint_offset.zero_()
         if width is None:
             return
@@ -120,12 +124,11 @@ class CPGNetwork(nn.Module):
 
         Above it the foot's plan is in the upper half of its swing (the ``swing_contact`` reward term).
         """
-        from synloco.modules import kinematics
-
         self._check_go1()
-        z = kinematics.foot_positions(self(self.cycle_states(np.linspace(0.0, 1.0, num_phases, endpoint=False))))[..., 2]
+        z = kinematics.foot_positions(self.cycle_joints(num_phases))[..., 2]
         return ((z.min(0).values + z.max(0).values) / 2).tolist()
 
     def _check_go1(self) -> None:
         if self.cfg.num_joints != 12:
-            raise ValueError(f"a stance offset needs the Go1's 12 joints, this planner has {self.cfg.num_joints}")
+            raise ValueError(f"the planner's stance and feet are the Go1's 12 joints' (FR, FL, RR, RL x hip, thigh, "
+                             f"calf); this planner has {self.cfg.num_joints}")

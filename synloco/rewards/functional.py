@@ -96,11 +96,17 @@ def swing_contact(
     """
     in_swing = foot_pos_des[..., 2] > swing_z.to(foot_pos_des.dtype)
     value = torch.sum((contact & in_swing).to(torch.float32), dim=-1, keepdim=True)
-    if min_command is not None:
-        if commands is None:
-            raise ValueError("swing_contact: commands are required when min_command is set")
-        value = value * (torch.linalg.vector_norm(commands[..., :2], dim=-1, keepdim=True) > min_command)
-    return value
+    return command_gate(value, commands, min_command, "swing_contact")
+
+
+def command_gate(value: Tensor, commands: Tensor | None, min_command: float | None, owner: str) -> Tensor:
+    """``value`` (*B, 1), 0 where ||v*_xy|| <= ``min_command`` (legged_gym's gate); unchanged when it is None."""
+    if min_command is None:
+        return value
+    if commands is None:
+        raise ValueError(f"{owner}: commands are required when min_command is not None")
+    moving = torch.linalg.vector_norm(commands[..., :2], dim=-1, keepdim=True) > min_command
+    return value * moving.to(value.dtype)
 
 
 def feet_air_time(
@@ -126,13 +132,7 @@ def feet_air_time(
             paper's formula taken literally).
     """
     swing = (air_time - target) * first_contact.to(air_time.dtype)
-    total = torch.sum(swing, dim=-1, keepdim=True)
-    if min_command is None:
-        return total
-    if commands is None:
-        raise ValueError("feet_air_time: commands are required when min_command is not None")
-    moving = torch.linalg.vector_norm(commands[..., :2], dim=-1, keepdim=True) > min_command
-    return total * moving.to(total.dtype)
+    return command_gate(torch.sum(swing, dim=-1, keepdim=True), commands, min_command, "feet_air_time")
 
 
 def scale_stride(foot_pos_des: Tensor, commands: Tensor, centre_x: Tensor, stride_speed: float) -> Tensor:
