@@ -210,6 +210,26 @@ def init_networks(cfg: DictConfig, loss_module, has_planner: bool) -> list[str]:
 # ---------------------------------------------------------------------------
 # the training loop
 # ---------------------------------------------------------------------------
+def set_pushes(task, cfg: DictConfig, curriculum: ImpulseCurriculum, resumed: bool = False) -> None:
+    """Puts the pushes in force: the curriculum's when it is on, else the config's.
+
+    A checkpoint's env state carries the push interval and size it was saved
+    with; a resumed run (a new stage, or ``env.task.push_interval_s=...`` on the
+    command line) must train with the ones it asks for, so they are set after
+    the state is loaded. A change is printed.
+    """
+    if cfg.curriculum.enabled:
+        interval_s, max_vel = curriculum.interval_s, curriculum.max_vel
+    else:
+        interval_s, max_vel = float(cfg.env.task.push_interval_s), float(cfg.env.task.push_max_vel)
+    before = (task.push_steps * task.dt, task.push_max_vel)
+    task.set_push(interval_s, max_vel)
+    after = (task.push_steps * task.dt, task.push_max_vel)
+    if resumed and not all(math.isclose(a, b) for a, b in zip(before, after)):
+        print(f"pushes: every {after[0]:g} s up to {after[1]:g} m/s "
+              f"(the checkpoint's env trained with every {before[0]:g} s up to {before[1]:g} m/s)")
+
+
 def train(cfg: DictConfig) -> dict:
     """Train one residual policy for ``cfg.algo.iterations`` iterations; returns a summary."""
     validate(cfg)
@@ -241,8 +261,6 @@ def train(cfg: DictConfig) -> dict:
     elif cfg.init_from:
         padded = init_networks(cfg, loss_module, planner is not None)
         print(f"networks from {cfg.init_from}" + (f"; zero weights for the new inputs of {padded}" if padded else ""))
-    if cfg.curriculum.enabled:
-        env.base_env.task.set_push(curriculum.interval_s, curriculum.max_vel)
     head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
     cap_std(head, algo.noise_std_max)  # before the first collection (a resumed run may start above the cap)
 
@@ -257,6 +275,7 @@ def train(cfg: DictConfig) -> dict:
         env.base_env.set_sim_state(ckpt["env_state"])
         collector._carrier.update(TensorDict(ckpt["carrier"], batch_size=env.batch_size))
         torch.set_rng_state(ckpt["torch_rng"])
+    set_pushes(env.base_env.task, cfg, curriculum, resumed=ckpt is not None)
 
     term_names = next(t for t in env.transform if isinstance(t, RewardComposer)).terms
     logger = _make_logger(cfg, run_dir)

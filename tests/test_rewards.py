@@ -174,6 +174,25 @@ def test_foot_position_width_sets_the_lateral_targets():
         R.FootPosition(foot_position_width=-0.1)
 
 
+def test_foot_position_lateral_scale_weighs_the_sideways_error():
+    planned = [[0.2, -0.125, -0.27], [0.2, 0.125, -0.27], [-0.2, -0.125, -0.27], [-0.2, 0.125, -0.27]]
+    stepped = [[x, y + 0.06, z] for x, y, z in planned]  # every foot 6 cm to the left
+    td = data(foot_pos_b=stepped, foot_pos_des_b=planned)
+    paper = R.FootPosition(foot_position_sigma=0.002)
+    assert term_value(paper, td) == pytest.approx(4 * math.exp(-0.06**2 / 0.002), abs=1e-5)
+    quarter = R.FootPosition(foot_position_sigma=0.002, foot_position_lateral_scale=0.25)
+    assert term_value(quarter, td) == pytest.approx(4 * math.exp(-0.25 * 0.06**2 / 0.002), abs=1e-5)
+    free = R.FootPosition(foot_position_sigma=0.002, foot_position_lateral_scale=0.0)
+    assert term_value(free, td) == pytest.approx(4.0, abs=1e-6)
+    # forward and vertical errors count in full whatever the lateral weight
+    ahead = [[x + 0.03, y + 0.06, z - 0.02] for x, y, z in planned]
+    assert term_value(free, data(foot_pos_b=ahead, foot_pos_des_b=planned)) == pytest.approx(
+        4 * math.exp(-(0.03**2 + 0.02**2) / 0.002), abs=1e-5)
+    for bad in (-0.1, 1.5):
+        with pytest.raises(ValueError, match="foot_position_lateral_scale"):
+            R.FootPosition(foot_position_lateral_scale=bad)
+
+
 def test_swing_contact_counts_the_feet_down_in_their_planned_swing():
     swing_z = [-0.22, -0.22, -0.24, -0.24]
     planned = [[0.2, -0.1, -0.20], [0.2, 0.1, -0.25], [-0.2, -0.1, -0.23], [-0.2, 0.1, -0.26]]  # FR, RR in swing

@@ -129,6 +129,24 @@ def test_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path):
                 assert a[key] == b[key] or (a[key] != a[key] and b[key] != b[key]), key
 
 
+def test_resume_trains_with_the_pushes_the_config_asks_for(tmp_path, capsys):
+    """The checkpoint's env state holds the pushes it trained with; a resumed stage that changes them must get
+    the new ones (until session 10 it silently kept the checkpoint's)."""
+    T.train(_cfg(*TINY, "curriculum=none", f"run_dir={tmp_path / 'a'}"))
+    ckpt = f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}"
+    same = T.train(_cfg(*TINY, "curriculum=none", "algo.iterations=3", f"run_dir={tmp_path / 'b'}", ckpt))["history"]
+    assert [(h["train/push_interval_s"], h["train/push_max_vel"]) for h in same] == [(15.0, 1.8)]
+    assert "pushes:" not in capsys.readouterr().out
+    hist = T.train(_cfg(*TINY, "curriculum=none", "algo.iterations=4", "env.task.push_interval_s=2.5", "env.task.push_max_vel=2.2",
+                        f"run_dir={tmp_path / 'c'}", ckpt))["history"]
+    assert [(h["train/push_interval_s"], h["train/push_max_vel"]) for h in hist] == [(2.5, 2.2)] * 2
+    assert "pushes: every 2.5 s up to 2.2 m/s (the checkpoint's env trained with every 15 s up to 1.8 m/s)" in (
+        capsys.readouterr().out)
+    curriculum = T.train(_cfg(*TINY, "algo.iterations=3", "curriculum=impulse", "env.task.push_interval_s=2.5",
+                              f"run_dir={tmp_path / 'd'}", ckpt))["history"]
+    assert curriculum[0]["train/push_interval_s"] == 15.0  # the curriculum's start, not the config's
+
+
 def test_joystick_stage_keeps_the_experiment_and_sets_the_reference_stage():
     cfg = _cfg("+experiment=synloco", "+stage=joystick")
     assert cfg.name == "synloco"  # a stage must not break resume's experiment check

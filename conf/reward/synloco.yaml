@@ -44,6 +44,9 @@ foot_position_stride_speed: null
 # from the midline); a width here [m] sets every foot target's lateral position to +-width/2
 # (0.253: the Go1's hips at zero). null = the planner's.
 foot_position_width: null
+# Extension (not in the paper): the weight in [0, 1] of the lateral part of the foot-position distance.
+# 1 = the paper's isotropic distance; 0 = a foot may step sideways (to catch a push) at no cost.
+foot_position_lateral_scale: 1.0
 # Extension (not in the paper; its term swing_contact is off unless added, e.g.
 # +reward.terms.swing_contact=-1.0, or +stage=swing): the feet's body-frame heights [m] (FR, FL, RR, RL) above which the
 # planner's foot is in swing. null = each foot's mid height over the planner's cycle (make_env).

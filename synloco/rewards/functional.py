@@ -159,7 +159,16 @@ def set_stance_width(foot_pos_des: Tensor, side: Tensor, width: float) -> Tensor
     return torch.stack([foot_pos_des[..., 0], y, foot_pos_des[..., 2]], dim=-1)
 
 
-def foot_position(foot_pos: Tensor, foot_pos_des: Tensor, sigma: float = 0.02) -> Tensor:
-    """Sum over feet of exp(-||p_f - p_d||^2 / sigma); positions (*B, F, 3) [m], sigma [m^2]."""
-    sq_dist = torch.sum(torch.square(foot_pos - foot_pos_des), dim=-1)
+def foot_position(
+    foot_pos: Tensor, foot_pos_des: Tensor, sigma: float = 0.02, lateral_scale: float = 1.0
+) -> Tensor:
+    """Sum over feet of exp(-||p_f - p_d||^2 / sigma); positions (*B, F, 3) [m], sigma [m^2].
+
+    ``lateral_scale`` weighs the lateral (y) part of the squared distance: 1 is
+    the paper's isotropic distance, 0 leaves a foot free to step sideways.
+    """
+    sq_err = torch.square(foot_pos - foot_pos_des)
+    if lateral_scale != 1.0:
+        sq_err = torch.stack([sq_err[..., 0], lateral_scale * sq_err[..., 1], sq_err[..., 2]], dim=-1)
+    sq_dist = torch.sum(sq_err, dim=-1)
     return torch.sum(torch.exp(-sq_dist / sigma), dim=-1, keepdim=True)

@@ -329,19 +329,27 @@ class FootPosition(RewardTerm):
     every target foot's lateral position to half that width, right feet at
     -width/2 and left feet at +width/2 (0.253 m: the Go1's hips at zero).
 
+    A target pinned in y, at sigma 0.002 m^2, charges a foot that steps out
+    sideways to catch a lateral push: 4.5 cm off keeps exp(-1) = 0.37 of its
+    share. ``foot_position_lateral_scale`` (an extension; 1, the paper's
+    isotropic distance, by default) weighs the lateral part of the squared
+    distance, so at 0 only the forward and vertical path is tracked.
+
     Args:
         foot_position_sigma: denominator [m^2], 0.02 in the paper.
         foot_position_stride_speed: the planner's stance-foot speed [m/s]
             (0.93 measured on the cloned planner), or None for the paper's p_d.
         foot_position_width: the target distance between left and right feet
             [m], or None for the planner's.
+        foot_position_lateral_scale: weight in [0, 1] of the lateral squared
+            error (1: the paper's).
     """
 
     name = "foot_position"
 
     def __init__(
         self, *, foot_position_sigma: float = 0.02, foot_position_stride_speed: float | None = None,
-        foot_position_width: float | None = None,
+        foot_position_width: float | None = None, foot_position_lateral_scale: float = 1.0,
     ):
         reads = [keys.FOOT_POS_B, keys.FOOT_POS_DES_B]
         if foot_position_stride_speed is not None:
@@ -362,6 +370,13 @@ class FootPosition(RewardTerm):
             if foot_position_width is None
             else check_number(self._owner(), "foot_position_width", foot_position_width, positive=True)
         )
+        self.lateral_scale = check_number(
+            self._owner(), "foot_position_lateral_scale", foot_position_lateral_scale
+        )
+        if not 0.0 <= self.lateral_scale <= 1.0:
+            raise ValueError(
+                f"{self._owner()}: foot_position_lateral_scale must be in [0, 1], got {foot_position_lateral_scale!r}"
+            )
         self._hip_x = hip_positions()[:, 0]  # stride centres (4,) [m], built once, not per step
         self._side = torch.tensor(LEG_SIGN_Y)  # (4,) right -1, left +1
 
@@ -375,4 +390,4 @@ class FootPosition(RewardTerm):
             foot_pos_des_b = F.scale_stride(foot_pos_des_b, commands, centre, self.stride_speed)
         if self.width is not None:
             foot_pos_des_b = F.set_stance_width(foot_pos_des_b, self._side.to(foot_pos_des_b), self.width)
-        return F.foot_position(foot_pos_b, foot_pos_des_b, self.sigma)
+        return F.foot_position(foot_pos_b, foot_pos_des_b, self.sigma, self.lateral_scale)
