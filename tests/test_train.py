@@ -376,6 +376,16 @@ def test_swing_stage_is_the_push_stage_with_the_planner_stance_and_the_swing_ter
         "foot_position": 0.6, "swing_contact": -1.0}
 
 
+def test_recover_stage_is_the_swing_stage_ending_episodes_on_any_non_foot_contact():
+    recover, swing = _cfg("+experiment=synloco", "+stage=recover"), _cfg("+experiment=synloco", "+stage=swing")
+    assert recover.name == "synloco" and recover.reward == swing.reward and recover.planner == swing.planner
+    assert recover.algo == swing.algo and recover.curriculum == swing.curriculum
+    assert {k for k in recover.env.task if recover.env.task[k] != swing.env.task[k]} == {"termination"}
+    assert (swing.env.task.termination, recover.env.task.termination) == ("trunk", "non_foot")
+    overridden = _cfg("+experiment=synloco", "+stage=swing", "env.task.termination=non_foot")
+    assert OmegaConf.to_container(recover) == OmegaConf.to_container(overridden)
+
+
 def test_swing_contact_takes_its_thresholds_from_the_planner():
     from synloco.rewards import SwingContact
 

@@ -19,7 +19,7 @@ ARMS = {  # label: (training metrics, evaluations "<dir>_<iteration>", colour)
     "stance width + swing contact": ("s9_swc", "swc", "tab:blue"),
     "  then foot weight 0.3": ("s9_swc03", "swc03", "tab:cyan"),
     "  then termination -200": ("s9_swct", "swct", "tab:red"),
-    "  then push every 2.5 s (shipped at 4500)": ("s9_swcp", "swcp", "tab:green"),
+    "  then 1500 more (asked with pushes every 2.5 s, trained with 5 s; shipped at 4500)": ("s9_swcp", "swcp", "tab:green"),
 }
 
 
