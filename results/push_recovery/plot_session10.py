@@ -3,16 +3,14 @@ seed 1, 512 robots, hollow), and the training episodes that end in a fall (the m
 
     python results/push_recovery/plot_session10.py   # -> falls_session10.png
 """
-import gzip
 import json
-from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import HERE, rows  # noqa: E402
 
-HERE = Path(__file__).resolve().parent
 ARMS = {  # label: (training metrics, evaluations "<prefix>_<iteration>" in eval_s10 (and eval_s9), colour)
     "session 9's default, continued (push every 5 s)": ("s9_swcp", "swcp", "tab:gray"),
     "lateral foot error free (from 4500)": ("s10_lat", "lat", "tab:olive"),
@@ -25,11 +23,6 @@ ARMS = {  # label: (training metrics, evaluations "<prefix>_<iteration>" in eval
 def falls(d):
     m = json.loads((d / "metrics.json").read_text())
     return m["iteration"], 100 * (1 - m["robustness"]["training_pushes"]["survival_rate"])
-
-
-def rows(name):
-    path = HERE / f"{name}_metrics.jsonl.gz"
-    return [json.loads(line) for line in gzip.open(path, "rt")] if path.is_file() else []
 
 
 fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(12, 4.2))

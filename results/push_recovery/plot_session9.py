@@ -3,16 +3,14 @@ feet down in their planned swing (``reward/swing_contact``, the mean of 100 iter
 
     python results/push_recovery/plot_session9.py   # -> falls_session9.png
 """
-import gzip
 import json
-from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from plot_common import HERE, rows  # noqa: E402
 
-HERE = Path(__file__).resolve().parent
 ARMS = {  # label: (training metrics, evaluations "<dir>_<iteration>", colour)
     "hip_mean 0": ("s9_hip0", "hip0", "tab:gray"),
     "stance width + air-time target 0.3 s": ("s9_swair", "swair", "tab:olive"),
@@ -21,11 +19,6 @@ ARMS = {  # label: (training metrics, evaluations "<dir>_<iteration>", colour)
     "  then termination -200": ("s9_swct", "swct", "tab:red"),
     "  then 1500 more (asked with pushes every 2.5 s, trained with 5 s; shipped at 4500)": ("s9_swcp", "swcp", "tab:green"),
 }
-
-
-def rows(name):
-    path = HERE / f"{name}_metrics.jsonl.gz"
-    return [json.loads(line) for line in gzip.open(path, "rt")] if path.is_file() else []
 
 
 fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(12, 4.2))
