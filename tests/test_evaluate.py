@@ -186,7 +186,7 @@ def test_shipped_policy_trots_and_follows_forward_commands():
     """The default policy, 4 robots each at 0.25 and 0.75 m/s for 8 s after 1 s of settling (the last 6 s
     measured): every robot trots at about 1.5 Hz with its rear feet lifted > 3 cm, and the mean v_x at each
     speed is within 10 % of the command (issue 8). The full report is
-    results/push_recovery/eval_s9/swcp_4500_full/ (8 robots, 10 s: -6 % and +2 %)."""
+    results/push_recovery/eval_s10/nf5_7500_full/ (8 robots, 10 s: -8.8 % and +2.7 %)."""
     pol = load_policy(None)
     speeds = np.repeat([0.25, 0.75], 4)
     cmd = np.stack([speeds, np.zeros(8), np.zeros(8)], axis=1)

@@ -9,7 +9,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from plot_common import HERE, rows  # noqa: E402
+from plot_common import HERE, rows, save, window_sums  # noqa: E402
 
 ARMS = {  # label: (training metrics, evaluations "<prefix>_<iteration>" in eval_s10 (and eval_s9), colour)
     "session 9's default, continued (push every 5 s)": ("s9_swcp", "swcp", "tab:gray"),
@@ -50,14 +50,10 @@ for label, (metrics, prefix, colour) in ARMS.items():
         ep = [row["train/episodes_done"] for row in r]
         fell = [row["train/episodes_done"] * row["train/fall_fraction"] for row in r]
         it = [row["train/iteration"] for row in r][k - 1:]
-        ax1.plot(it, [100 * sum(fell[i - k + 1:i + 1]) / max(sum(ep[i - k + 1:i + 1]), 1)
-                      for i in range(k - 1, len(r))], color=colour, label=label)
+        ax1.plot(it, [100 * f / max(e, 1) for f, e in zip(window_sums(fell, k), window_sums(ep, k))],
+                 color=colour, label=label)
 ax0.set(xlabel="iteration", ylabel="falls, training push at any phase (%)",
         title="Evaluation (256 robots, seed 0; hollow: held out)")
 ax1.set(xlabel="iteration", ylabel="training episodes ending in a fall (%)",
         title="Training (its own pushes and termination)")
-ax0.legend(fontsize=7)
-ax1.legend(fontsize=7)
-fig.tight_layout()
-fig.savefig(HERE / "falls_session10.png", dpi=110)
-print(HERE / "falls_session10.png")
+save(fig, (ax0, ax1), "falls_session10")

@@ -9,7 +9,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from plot_common import HERE, rows  # noqa: E402
+from plot_common import HERE, rows, save, window_sums  # noqa: E402
 
 ARMS = {  # label: (training metrics, evaluations "<dir>_<iteration>", colour)
     "hip_mean 0": ("s9_hip0", "hip0", "tab:gray"),
@@ -42,12 +42,8 @@ for label, (metrics, prefix, colour) in ARMS.items():
         it = [row["train/iteration"] for row in r]
         v = [row["reward/swing_contact"] for row in r]
         k = 100
-        ax1.plot(it[k - 1:], [sum(v[i - k + 1:i + 1]) / k for i in range(k - 1, len(v))], color=colour, label=label)
+        ax1.plot(it[k - 1:], [x / k for x in window_sums(v, k)], color=colour, label=label)
 ax0.set(xlabel="iteration", ylabel="falls, training push at any phase (%)", title="Evaluation (256 robots, seed 0)")
 ax1.set(xlabel="iteration", ylabel="feet down in their planned swing (per step)",
         title="Training: swing-contact count (arms with the term)")
-ax0.legend(fontsize=7)
-ax1.legend(fontsize=7)
-fig.tight_layout()
-fig.savefig(HERE / "falls_session9.png", dpi=110)
-print(HERE / "falls_session9.png")
+save(fig, (ax0, ax1), "falls_session9")
