@@ -121,6 +121,18 @@ def test_mass_friction_payload_and_grounds():
     np.testing.assert_allclose(soft.geom_solref[soft.geom("floor").id], [0.05, 0.6])
 
 
+@pytest.mark.parametrize("pos", [(0.0, 0.0, -0.07), (0.0, 0.0, 0.07), (0.07, 0.0, 0.05), (-0.1, 0.03, 0.0)])
+def test_payload_centre_of_mass_is_at_its_stated_offset(pos):
+    m = build_scene(ModelConfig(payloads=(PayloadConfig(4.5, pos),)))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    d.qpos[3:7] = [np.cos(0.3), 0.0, np.sin(0.3), 0.0]  # trunk pitched: the offset is in the trunk frame
+    mujoco.mj_forward(m, d)
+    trunk, payload = m.body("trunk").id, m.body("payload0").id
+    offset = d.xmat[trunk].reshape(3, 3).T @ (d.xipos[payload] - d.xpos[trunk])
+    np.testing.assert_allclose(offset, pos, atol=1e-9)
+
+
 @pytest.mark.parametrize("field,value,valid", [
     ("contact", "elliptic", "fast"), ("ground", "stairs", "slope")])
 def test_bad_options_name_value_and_choices(field, value, valid):

@@ -75,7 +75,7 @@ GROUND_TYPES = ("flat", "slope", "soft")
 
 @dataclasses.dataclass
 class PayloadConfig:
-    """A point-like box of ``mass`` kg welded to the trunk at ``pos`` (trunk frame, m).
+    """A point-like box of ``mass`` kg welded to the trunk, its centre of mass at ``pos`` (trunk frame, m).
 
     The paper's 11 kg test (Sec. V-B): 4.5 kg under, 6.5 kg on top of the trunk,
     e.g. ``PayloadConfig(4.5, (0, 0, -0.07))`` and ``PayloadConfig(6.5, (0, 0, 0.07))``.
@@ -347,6 +347,7 @@ def _apply_options(spec: mujoco.MjSpec, cfg: ModelConfig) -> None:
             raise ValueError(f"payload {i} mass must be > 0 kg, got {p.mass!r}")
         body = trunk.add_body(name=f"payload{i}", pos=list(p.pos))
         body.explicitinertial = True
+        body.ipos, body.iquat = [0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]  # unset, MjSpec puts the CoM at pos again
         body.mass = p.mass
         sx, sy, sz = p.size
         body.inertia = [p.mass / 3 * (sy**2 + sz**2), p.mass / 3 * (sx**2 + sz**2),
