@@ -1,4 +1,4 @@
-# Behaviour cloning of the gait planner (SYNLOCO Sec. III-B; SPEC Sec. 3): python -m synloco.bc
+# Behaviour cloning of the gait planner (SYNLOCO Sec. III-B; docs/paper_readings.md Sec. 3): python -m synloco.bc
 defaults:
   - cpg: synloco
   - _self_

@@ -1,4 +1,4 @@
-# The paper's experiments in simulation (SYNLOCO Sec. V, SPEC Sec. 7):
+# The paper's experiments in simulation (SYNLOCO Sec. V, docs/paper_readings.md Sec. 7):
 #   python -m synloco.evaluate checkpoint=runs/<run>/checkpoint_last.pt [key=value ...]
 # Schema: synloco.evaluate.EvalConfig. Smoke run: quick=true num_robots=2.
 defaults:
@@ -51,10 +51,10 @@ robustness:             # name: {vx [m/s], model: ModelConfig overrides, task: T
   soft_ground: {vx: 0.5, model: {ground: soft}}
   pushes: {vx: 0.5, task: {push_interval_s: 2.0, push_max_vel: 1.0}}     # dv_xy uniform +-1 m/s every 2 s
   menagerie_contact: {vx: 0.5, model: {contact: menagerie}}              # sim-to-sim
-  # Issue 8's fall target: 20 s episodes under the training randomisation on flat ground, with its push
+  # The fall rate: 20 s episodes under the training randomisation on flat ground, with its push
   # (dv_xy uniform +-1.8 m/s at 15 +- 1 s, so at every gait phase); 64 robots so a fall rate reads to
   # about 1.6 %. _phase_locked: the push at 15 s exactly, so every robot is pushed at one gait phase
-  # (the planner restarts at phase 0 with each episode), as before push_jitter_s.
+  # (the planner restarts at phase 0 with each episode), as with env.task.push_jitter_s=0.
   training_pushes: {vx: 0.5, task: {push_interval_s: 15.0, push_max_vel: 1.8, push_jitter_s: 1.0}, duration_s: 20.0, num_robots: 64}
   training_pushes_phase_locked: {vx: 0.5, task: {push_interval_s: 15.0, push_max_vel: 1.8, push_jitter_s: 0.0}, duration_s: 20.0, num_robots: 64}
 scenarios: null         # e.g. [training_pushes]: only these robustness scenarios; null: all

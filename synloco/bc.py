@@ -1,4 +1,4 @@
-"""Behaviour cloning of the gait planner from the dog trot: training phase 1 (SYNLOCO Sec. III-B; SPEC Sec. 3).
+"""Behaviour cloning of the gait planner from the dog trot: training phase 1 (SYNLOCO Sec. III-B; docs/paper_readings.md Sec. 3).
 
     python -m synloco.bc [cpg=clip_rate] [weights_path=...] [adam.iterations=...]
 

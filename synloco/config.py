@@ -67,7 +67,7 @@ class PPOConfig:
 
 @dataclass
 class CurriculumConfig:
-    """Impulse curriculum (SPEC Sec. 6): stronger, more frequent pushes as tracking improves."""
+    """Impulse curriculum (docs/paper_readings.md Sec. 6): stronger, more frequent pushes as tracking improves."""
 
     enabled: bool = True
     start_interval_s: float = 15.0

@@ -1,6 +1,6 @@
 """The paper's experiments in simulation: ``python -m synloco.evaluate checkpoint=PATH``.
 
-SYNLOCO Sec. V (SPEC Sec. 7) measured on the real Go1; this module runs the
+SYNLOCO Sec. V (docs/paper_readings.md Sec. 7) measured on the real Go1; this module runs the
 same protocols on a trained policy, in MuJoCo, on flat ground under the
 training randomisation (trunk mass, foot friction, sensor noise; no pushes)
 unless a protocol says otherwise:

@@ -1,7 +1,7 @@
 """Export planner + policy as one deployable TorchScript module: ``python -m synloco.export``.
 
 On the robot, at the policy rate (50 Hz, SYNLOCO Sec. IV), the module maps the
-raw sensor readings to the *filtered* joint PD targets of Fig. 2 (SPEC Sec. 1):
+raw sensor readings to the *filtered* joint PD targets of Fig. 2 (docs/paper_readings.md Sec. 1):
 
     inputs:  commands (3: v*_x, v*_y [m/s], w*_z [rad/s]), trunk angular
              velocity (3, body frame [rad/s]), projected gravity (3, unit, body
@@ -73,7 +73,7 @@ class DeployablePolicy(nn.Module):
         batch_size: robots per call; inputs are (batch_size, n) or, for one robot, (n,).
         action_scale: rad per unit action; filter_alpha: s_t = alpha q_t + (1 - alpha) s_{t-1};
         action_clip: |a| limit applied before the residual (as the env does);
-        scale_lin_cmd, scale_ang, scale_joint_vel: the observation scales (SPEC Sec. 4).
+        scale_lin_cmd, scale_ang, scale_joint_vel: the observation scales (docs/paper_readings.md Sec. 4).
     """
 
     signals: List[str]  # declared for TorchScript (empty without a planner); no postponed annotations here
@@ -113,7 +113,7 @@ class DeployablePolicy(nn.Module):
     @torch.jit.export
     def observation(self, commands: torch.Tensor, ang_vel: torch.Tensor, gravity: torch.Tensor,
                     joint_pos: torch.Tensor, joint_vel: torch.Tensor, foot_contact: torch.Tensor) -> torch.Tensor:
-        """(B, 49) policy observation of the env (SPEC Sec. 4 order and scales, no noise), state unchanged."""
+        """(B, 49) policy observation of the env (docs/paper_readings.md Sec. 4 order and scales, no noise), state unchanged."""
         last = self.last_action if bool(self.started) else torch.zeros_like(self.last_action)
         return torch.cat([commands * self.cmd_scale, ang_vel * self.scale_ang, gravity,
                           joint_pos - self.default_q, joint_vel * self.scale_joint_vel,

@@ -3,7 +3,7 @@
 The env writes every quantity below once per step (at ``reset`` and under
 ``"next"`` after ``step``), all float32 unless noted, batch shape ``[N]``.
 Reward terms and evaluation metrics only *read* these keys, so a user's own
-env can reuse a term by writing the same keys (DESIGN.md, "The key contract").
+env can reuse a term by writing the same keys (the key contract below).
 
 Frames: "body" is the trunk frame (x forward, y left, z up); foot positions
 are relative to the trunk frame origin, expressed in that frame.
@@ -11,7 +11,7 @@ Legs are ordered FR, FL, RR, RL; joints per leg (hip abduction, thigh, calf).
 """
 
 # ---- written by the env -------------------------------------------------
-OBSERVATION = "observation"  # (N, 49) noisy, scaled policy input (SPEC Sec. 4)
+OBSERVATION = "observation"  # (N, 49) noisy, scaled policy input (docs/paper_readings.md Sec. 4)
 COMMANDS = "commands"  # (N, 3) v*_x [m/s], v*_y [m/s], w*_z [rad/s]
 BASE_LIN_VEL = "base_lin_vel"  # (N, 3) trunk linear velocity, body frame [m/s]
 BASE_ANG_VEL = "base_ang_vel"  # (N, 3) trunk angular velocity, body frame [rad/s]

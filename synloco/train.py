@@ -109,7 +109,7 @@ def adapt_lr(lr: float, kl: float, algo) -> float:
 
 @dataclass
 class ImpulseCurriculum:
-    """SPEC Sec. 6: promote (shorter interval, larger pushes) when tracking passes a threshold."""
+    """docs/paper_readings.md Sec. 6: promote (shorter interval, larger pushes) when tracking passes a threshold."""
 
     interval_s: float
     max_vel: float

@@ -1,4 +1,4 @@
-"""Behaviour cloning of the planner from the dog trot (SYNLOCO Sec. III-B; SPEC Sec. 3)."""
+"""Behaviour cloning of the planner from the dog trot (SYNLOCO Sec. III-B; docs/paper_readings.md Sec. 3)."""
 
 from pathlib import Path
 

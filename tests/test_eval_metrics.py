@@ -1,4 +1,4 @@
-"""Evaluation metrics on synthetic trajectories with known answers (SYNLOCO Sec. V, SPEC Sec. 7)."""
+"""Evaluation metrics on synthetic trajectories with known answers (SYNLOCO Sec. V, docs/paper_readings.md Sec. 7)."""
 
 import math
 

@@ -45,7 +45,7 @@ def test_config_composes_with_the_paper_protocols():
     assert scenarios["slope_up_10deg"].model["slope_deg"] == 10.0
     assert scenarios["slope_down_10deg"].model["slope_deg"] == -10.0
     assert scenarios["friction_0.3"].task == {"randomize": False}
-    pushes = scenarios["training_pushes"]  # issue 8's fall target: the training push, 20 s episodes
+    pushes = scenarios["training_pushes"]  # the fall rate: the training push, 20 s episodes
     assert (pushes.duration_s, pushes.task["push_interval_s"], pushes.task["push_max_vel"]) == (20.0, 15.0, 1.8)
     assert pushes.task["push_jitter_s"] == 1.0  # 15 +- 1 s: every gait phase (3 periods at 1.5 Hz)
     assert scenarios["training_pushes_phase_locked"].task["push_jitter_s"] == 0.0
@@ -185,8 +185,8 @@ def test_a_single_push_run_reports_falls_by_push_size(checkpoint, tmp_path):
 def test_shipped_policy_trots_and_follows_forward_commands():
     """The default policy, 4 robots each at 0.25 and 0.75 m/s for 8 s after 1 s of settling (the last 6 s
     measured): every robot trots at about 1.5 Hz with its rear feet lifted > 3 cm, and the mean v_x at each
-    speed is within 10 % of the command (issue 8). The full report is
-    results/push_recovery/eval_s10/nf5_7500_full/ (8 robots, 10 s: -8.8 % and +2.7 %)."""
+    speed is within 10 % of the command. The full report is results/shipped_policy/full/
+    (8 robots, 10 s: -8.8 % and +2.7 %)."""
     pol = load_policy(None)
     speeds = np.repeat([0.25, 0.75], 4)
     cmd = np.stack([speeds, np.zeros(8), np.zeros(8)], axis=1)

@@ -1,4 +1,4 @@
-"""CPG gait planner: oscillator, RBF layer, network, presets (SYNLOCO Sec. III-A; SPEC Sec. 2)."""
+"""CPG gait planner: oscillator, RBF layer, network, presets (SYNLOCO Sec. III-A; docs/paper_readings.md Sec. 2)."""
 
 import math
 from pathlib import Path
@@ -47,7 +47,7 @@ def test_paper_alpha_decays_to_zero():
 @pytest.mark.parametrize("start", [(0.01, 0.0), (0.0, -0.05), (0.9, 0.9), (-0.6, 0.3)])
 def test_alpha_101_reaches_stable_limit_cycle(start):
     cycle = limit_cycle(1.01, PI_60)
-    assert 0.19 < cycle.amplitude < 0.21  # SPEC Sec. 2: "stable amplitude about 0.2"
+    assert 0.19 < cycle.amplitude < 0.21  # docs/paper_readings.md Sec. 2: "stable amplitude about 0.2"
     settled = simulate(1.01, PI_60, start, 4000)[-500:]
     off_cycle = np.linalg.norm(settled, axis=1) - cycle.radius(np.arctan2(settled[:, 1], settled[:, 0]))
     assert np.abs(off_cycle).max() < 1e-8
@@ -68,7 +68,7 @@ def test_uncorrected_phi_runs_slow_and_correction_fixes_it():
     target = 50.0 / 1.5  # updates per cycle
     naive = limit_cycle(1.01, 2 * math.pi / target).steps_per_cycle
     tuned = limit_cycle(1.01, calibrate_phi(1.01, target)).steps_per_cycle
-    assert naive > target  # alpha > 1 slows the rotation (SPEC Sec. 2)
+    assert naive > target  # alpha > 1 slows the rotation (docs/paper_readings.md Sec. 2)
     assert abs(tuned / target - 1) < 1e-5 < abs(naive / target - 1)
 
 

@@ -131,7 +131,7 @@ def test_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path):
 
 def test_resume_trains_with_the_pushes_the_config_asks_for(tmp_path, capsys):
     """The checkpoint's env state holds the pushes it trained with; a resumed stage that changes them must get
-    the new ones (until session 10 it silently kept the checkpoint's)."""
+    the new ones, and say so, not silently keep the checkpoint's."""
     T.train(_cfg(*TINY, "curriculum=none", f"run_dir={tmp_path / 'a'}"))
     ckpt = f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}"
     same = T.train(_cfg(*TINY, "curriculum=none", "algo.iterations=3", f"run_dir={tmp_path / 'b'}", ckpt))["history"]

@@ -1,5 +1,5 @@
 # The paper's phi = pi/60 with the resolved alpha = 1.01: 120.4 updates per cycle
-# (2.41 s at 50 Hz, 0.60 s at 200 Hz) (SPEC Sec. 2).
+# (2.41 s at 50 Hz, 0.60 s at 200 Hz) (docs/paper_readings.md Sec. 2).
 defaults:
   - synloco
   - _self_

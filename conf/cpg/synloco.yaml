@@ -1,4 +1,4 @@
-# CPG gait planner, resolved default (SPEC Sec. 2; fields of synloco.modules.cpg_config.CPGConfig).
+# CPG gait planner, resolved default (docs/paper_readings.md Sec. 2; fields of synloco.modules.cpg_config.CPGConfig).
 # A 1.5 Hz trot, the gait frequency the paper reports, updated at the 50 Hz policy rate;
 # phi is corrected so the measured limit-cycle period is 1 / frequency_hz.
 alpha: 1.01            # > 1 for a limit cycle (the paper's 0.01 decays to zero)

@@ -1,4 +1,4 @@
-# SPEC Sec. 6: when the mean tracking reward passes a threshold, pushes come more often and harder.
+# docs/paper_readings.md Sec. 6: when the mean tracking reward passes a threshold, pushes come more often and harder.
 enabled: true
 start_interval_s: 15.0
 start_max_vel: 1.8

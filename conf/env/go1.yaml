@@ -1,4 +1,4 @@
-# The Go1 task (SPEC Sec. 1, 4, 6); fields of synloco.envs.{go1_model.ModelConfig, task.TaskConfig}.
+# The Go1 task (docs/paper_readings.md Sec. 1, 4, 6); fields of synloco.envs.{go1_model.ModelConfig, task.TaskConfig}.
 nthread: 2            # MuJoCo batched stepping threads
 action_clip: 10.0     # |a| limit before the residual scale
 model:

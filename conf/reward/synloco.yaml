@@ -5,7 +5,7 @@
 _target_: synloco.rewards.make_reward_transform
 _convert_: all
 
-dt: 0.02  # [s] policy period: 4 physics steps of 0.005 s (SPEC Sec. 1)
+dt: 0.02  # [s] policy period: 4 physics steps of 0.005 s (docs/paper_readings.md Sec. 1)
 
 terms:  # name: weight; weight 0 = computed and logged, not added
   tracking_lin_vel: 1.0
@@ -22,12 +22,13 @@ terms:  # name: weight; weight 0 = computed and logged, not added
 
 # Clip the weighted sum at 0 each step (legged_gym's only_positive_rewards, its default; the paper
 # does not say). Without it a robot losing its balance earns less than nothing per step, so falling
-# early pays; clipped, the pushed robots fell more, not less (results/push_recovery/README.md, session 8).
+# early pays; clipped, pushed robots fell more, not less (26.6 % against 18.0 % of 20 s episodes;
+# docs/paper_readings.md Sec. 5).
 only_positive: false
 
 # Term parameters (each goes to the selected terms that accept it).
 tracking_sigma: 0.25  # [m^2/s^2] linear, [rad^2/s^2] angular velocity tracking
-# SPEC Sec. 5 [resolved]: h* is the Go1's nominal trunk height in the simulator
+# docs/paper_readings.md Sec. 5: h* is the Go1's nominal trunk height in the simulator
 # (about 0.26-0.27 m in the MuJoCo home pose); the paper's 0.317 m is the real robot's.
 base_height_target: 0.27  # [m]
 base_height_sigma: 8.1e-4  # [m^2]

@@ -2,9 +2,11 @@
 # A training stage, not an experiment: it keeps the experiment's name, so a run resumes across it.
 #   python -m synloco.train +experiment=synloco +stage=joystick resume=runs/<run>/checkpoint_last.pt
 # The paper's joystick command range (SYNLOCO Sec. V: v*_x in [0, 1] m/s, w*_z in +-1 rad/s, no
-# lateral command) instead of its uniform +-1 training range; the training push held at its
-# start value (+-1.8 m/s every 15 s) instead of the curriculum; a small entropy bonus and a cap on
-# the action std. results/reference/README.md measures why (stages 2-4 of the reference run).
+# lateral command) instead of its uniform +-1 training range: under +-1 the response to v*_x grew by
+# about 0.01 of slope per 250 iterations, here from 0.08 to 0.58 in 1400 (docs/paper_readings.md
+# Sec. 4). The training push is held at its start value (+-1.8 m/s every 15 s) instead of the
+# curriculum, the entropy bonus is small and the action std is capped: with a std near 1 the mean
+# action learned to overshoot the command, because noise slows the robot (results/reference/).
 defaults:
   - override /curriculum: none
 env:

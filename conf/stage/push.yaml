@@ -1,9 +1,10 @@
 # @package _global_
 # A training stage (keeps the experiment's name, so a run resumes across it): the trot stage with the
-# push every 5 s at every gait phase (stages 8-9 of results/reference/README.md and
-# results/push_recovery/README.md) and the foot-position targets on the Go1's natural stance width
-# (0.253 m, hips at zero) instead of the cloned dog's narrow one (session 8 there: with
-# reward.terms.foot_position=0.6 as well, falls over every phase 25.6 % -> 7.4 %, but no trot).
+# push every 5 s at every gait phase, and the foot-position targets on the Go1's natural stance width
+# (0.253 m, hips at zero) instead of the cloned dog's narrow one (docs/paper_readings.md Sec. 5, 6).
+# Pushes at every phase took the falls over every phase from 55.5 % to 23.4 % in 2000 iterations; the
+# wider targets, with reward.terms.foot_position=0.6, to 7.4 %, but the trot was lost (+stage=swing
+# keeps it).
 #   python -m synloco.train +experiment=synloco +stage=push resume=runs/<run>/checkpoint_last.pt
 defaults:
   - trot

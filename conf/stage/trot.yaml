@@ -1,7 +1,7 @@
 # @package _global_
 # A training stage (keeps the experiment's name, so a run resumes across it): the joystick stage
-# plus three reward readings that are not the paper's values (results/reference/README.md, stages 5-7, where
-# they were added one at a time; stage 8 also pushes every 5 s):
+# plus three reward readings that are not the paper's values (docs/paper_readings.md Sec. 5;
+# results/reference/ adds them one at a time):
 # - tracking_sigma 0.05 (paper 0.25): at 0.25 m/s a 14 % overshoot still scored 0.995 of 1;
 # - foot_position_stride_speed 0.93 m/s: the foot target's stride follows v*_x (the planner alone
 #   sweeps its planted feet at 0.93 m/s whatever the command);

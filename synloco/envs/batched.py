@@ -82,7 +82,7 @@ def features_to_tensors(task: Go1Task, obs: np.ndarray) -> dict[str, torch.Tenso
 
 
 class Go1Env(EnvBase):
-    """SYNLOCO's Go1 task for ``num_envs`` robots (SPEC Sec. 1, 4, 6), float32 on the CPU.
+    """SYNLOCO's Go1 task for ``num_envs`` robots (docs/paper_readings.md Sec. 1, 4, 6), float32 on the CPU.
 
     Args:
         num_envs: robots N (the env's ``batch_size`` is ``[N]``).

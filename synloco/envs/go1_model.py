@@ -4,7 +4,7 @@ Dimensions and inertials are Unitree's published values (as in the
 ``unitree_ros`` URDF and MuJoCo Menagerie's ``go1.xml``); collision geometry is
 primitives only. Actuation follows SYNLOCO Sec. IV ("Joint PD controllers ...
 K_p = 75, K_d = 1.5"): MuJoCo ``position`` actuators with ``kp`` and ``kv`` run
-``tau = Kp (s - q) - Kd qdot`` inside every ``mj_step`` (SPEC Sec. 1), clipped
+``tau = Kp (s - q) - Kd qdot`` inside every ``mj_step`` (docs/paper_readings.md Sec. 1), clipped
 to the Go1 motor limits (23.7 N m hip/thigh, 35.55 N m calf).
 
 The public entry point is :func:`build_scene`, which returns the exact compiled

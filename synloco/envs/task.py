@@ -4,7 +4,7 @@ Both the dm-control task (:mod:`synloco.envs.dm_task`, N = 1) and the batched
 TorchRL env (:mod:`synloco.envs.batched`) drive this class through a physics
 backend (:mod:`synloco.envs.backends`); neither re-implements any of it.
 
-One policy step (SYNLOCO Sec. IV, SPEC Sec. 1, 4, 6):
+One policy step (SYNLOCO Sec. IV, docs/paper_readings.md Sec. 1, 4, 6):
 
 1. :meth:`Go1Task.apply_action`: ``q = q_base + action_scale * a`` (residual
    hook: ``q_base`` is the planner's ``q_CPG`` or the default pose), then the
@@ -32,7 +32,7 @@ TERMINATION_CONTACTS = ("trunk", "non_foot")
 
 @dataclasses.dataclass
 class TaskConfig:
-    """Task parameters; the paper's values unless noted (SPEC Sec. 1, 4, 6)."""
+    """Task parameters; the paper's values unless noted (docs/paper_readings.md Sec. 1, 4, 6)."""
 
     n_substeps: int = 4  # physics steps per policy step (200 Hz / 50 Hz)
     episode_length_s: float = 20.0  # time limit, reported as truncation
@@ -48,7 +48,7 @@ class TaskConfig:
     spawn_joint_noise: float = 0.05  # rad, uniform +-
     spawn_yaw_range: float = math.pi  # rad, uniform +-
     termination: str = "trunk"  # "trunk" or "non_foot" touching the ground
-    # domain randomisation (SPEC Sec. 6)
+    # domain randomisation (docs/paper_readings.md Sec. 6)
     randomize: bool = True
     trunk_mass_range: tuple[float, float] = (-1.0, 1.0)  # kg added at each reset
     friction_range: tuple[float, float] = (0.5, 1.25)  # foot friction coefficient
@@ -64,7 +64,7 @@ class TaskConfig:
     noise_gravity: float = 0.05
     noise_joint_pos: float = 0.01  # rad
     noise_joint_vel: float = 0.075  # rad/s
-    # observation scales (SPEC Sec. 4)
+    # observation scales (docs/paper_readings.md Sec. 4)
     scale_lin_cmd: float = 2.0
     scale_ang: float = 0.25
     scale_joint_vel: float = 0.05
@@ -85,7 +85,7 @@ class TaskConfig:
                 raise ValueError(f"{name} must be (low, high) with low <= high, got {(lo, hi)}")
 
 
-OBS_DIM = 3 + 3 + 3 + 12 + 12 + 4 + 12  # = 49 (SPEC Sec. 4, planner signal excluded)
+OBS_DIM = 3 + 3 + 3 + 12 + 12 + 4 + 12  # = 49 (docs/paper_readings.md Sec. 4, planner signal excluded)
 
 
 def quat_to_mat(q: np.ndarray) -> np.ndarray:
@@ -164,7 +164,7 @@ class Go1Task:
         self.rng = np.random.default_rng(seed)
 
     def set_push(self, interval_s: float | None = None, max_vel: float | None = None) -> None:
-        """Curriculum setter (SPEC Sec. 6): push interval [s] (0 = off) and max |dv_xy| [m/s]."""
+        """Curriculum setter (docs/paper_readings.md Sec. 6): push interval [s] (0 = off) and max |dv_xy| [m/s]."""
         if interval_s is not None:
             self.push_steps = int(round(interval_s / self.dt)) if interval_s > 0 else 0
         if max_vel is not None:
@@ -216,7 +216,7 @@ class Go1Task:
 
     # ---- one policy step -----------------------------------------------------
     def apply_action(self, action: np.ndarray, q_base: np.ndarray | None = None) -> None:
-        """Residual hook and low-pass filter; writes the PD targets (SPEC Sec. 1)."""
+        """Residual hook and low-pass filter; writes the PD targets (docs/paper_readings.md Sec. 1)."""
         action = np.asarray(action, dtype=np.float64).reshape(self.n, 12)
         self.prev_action[:] = self.last_action
         self.last_action[:] = action
@@ -253,7 +253,7 @@ class Go1Task:
         self.features[K.COMMANDS] = self.commands.copy()
 
     def _push(self) -> None:
-        """Instant change of trunk v_xy, uniform in [-max, max] (SPEC Sec. 6), every push interval
+        """Instant change of trunk v_xy, uniform in [-max, max] (docs/paper_readings.md Sec. 6), every push interval
         from the episode start shifted by the episode's ``push_offset``."""
         if not self.push_steps or not self.cfg.randomize:
             return
@@ -313,7 +313,7 @@ class Go1Task:
                 self.features[key][first_ids] = value[first_ids]
 
     def observation(self, ids: np.ndarray | None = None) -> np.ndarray:
-        """(N, 49) policy input (rows ``ids`` only if given): SPEC Sec. 4 order, scales, noise."""
+        """(N, 49) policy input (rows ``ids`` only if given): docs/paper_readings.md Sec. 4 order, scales, noise."""
         c = self.cfg
         rows = slice(None) if ids is None else np.asarray(ids)
         f = {k: v[rows] for k, v in self.features.items()}

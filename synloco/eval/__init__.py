@@ -1,4 +1,4 @@
-"""Evaluation of SYNLOCO Sec. V (SPEC Sec. 7): metrics, figures and reports from the simulator's true state.
+"""Evaluation of SYNLOCO Sec. V (docs/paper_readings.md Sec. 7): metrics, figures and reports from the simulator's true state.
 
 - :mod:`synloco.eval.metrics`: plain numpy functions of time-major arrays
   (gait frequency, duty factor, phase relations, clearance, step length,

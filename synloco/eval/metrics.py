@@ -1,4 +1,4 @@
-"""Locomotion metrics of SYNLOCO Sec. V (SPEC Sec. 7), computed from the simulator's true state.
+"""Locomotion metrics of SYNLOCO Sec. V (docs/paper_readings.md Sec. 7), computed from the simulator's true state.
 
 Every function is a plain function of numpy arrays, time-major: ``(T, ...)``
 for one robot or ``(T, N, ...)`` for a batch. Legs are ordered FR, FL, RR, RL

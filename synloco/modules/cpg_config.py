@@ -1,4 +1,4 @@
-"""Typed configuration of the CPG gait planner (SYNLOCO Sec. III-A; SPEC Sec. 2).
+"""Typed configuration of the CPG gait planner (SYNLOCO Sec. III-A; docs/paper_readings.md Sec. 2).
 
 The Hydra presets in ``conf/cpg/`` fill exactly these fields:
 
@@ -12,7 +12,7 @@ The Hydra presets in ``conf/cpg/`` fill exactly these fields:
   2.41 s at 50 Hz).
 - ``paper``: alpha 0.01, phi = pi/60 exactly as printed; it decays to zero and
   has no limit cycle, so a planner cannot be built from it (kept to reproduce
-  the typo, SPEC Sec. 2).
+  the typo, docs/paper_readings.md Sec. 2).
 """
 
 from __future__ import annotations

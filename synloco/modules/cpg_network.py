@@ -81,7 +81,7 @@ class CPGNetwork(nn.Module):
 
         An extension, not in the paper: the dog's stance is narrow, and the clone's hips sit
         0.15-0.30 rad inward on average, so its feet stand 0.05-0.10 m from the midline where
-        the Go1's stand 0.127 m out with the hips at zero (``results/push_recovery/``). 0.0 gives
+        the Go1's stand 0.127 m out with the hips at zero (``docs/paper_readings.md`` Sec. 5). 0.0 gives
         the planner about the Go1's stance width; the thigh and calf joints are untouched, so
         the abducted legs hold the trunk about 1 cm lower (:meth:`set_stance_width` does not).
         None removes the shift.

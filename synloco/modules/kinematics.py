@@ -2,7 +2,7 @@
 
 Behaviour cloning compares forward kinematics of the planner's joints with
 the demonstration's foot trajectories; the foot-end reward compares FK of
-``q_cpg`` with the actual feet (SPEC Sec. 5). Geometry of MuJoCo Menagerie's
+``q_cpg`` with the actual feet (docs/paper_readings.md Sec. 5). Geometry of MuJoCo Menagerie's
 ``go1.xml``: trunk -> hip joint at (+-0.1881, +-0.04675, 0), hip axis x;
 hip -> thigh joint at (0, +-0.08, 0) (left +), thigh axis y; thigh -> calf
 joint at (0, 0, -0.213), calf axis y; foot centre at (0, 0, -0.213) in the calf

@@ -5,7 +5,7 @@ The linearisation has eigenvalues ``alpha e^{+-i phi}``: for ``alpha <= 1``
 the state decays to zero (the paper's literal ``alpha = 0.01``), for
 ``alpha`` slightly above 1 it settles on a stable, nearly circular limit cycle
 (radius about 0.2 for ``alpha = 1.01``) that turns clockwise by about ``phi``
-rad per update (SPEC Sec. 2).
+rad per update (docs/paper_readings.md Sec. 2).
 
 This file holds the batched torch step and a float64 analysis of the limit
 cycle (phase-0 state, measured period, points at given phases, and the
@@ -154,7 +154,7 @@ def _settle(alpha: float, phi: float) -> np.ndarray:
         raise ValueError(
             f"alpha={alpha} gives no limit cycle: the linearisation's eigenvalues "
             f"alpha*exp(+-i phi) have modulus {alpha} <= 1, so the oscillator decays to 0 "
-            "(the paper's alpha=0.01 is a typo, SPEC Sec. 2). Use alpha > 1, e.g. 1.01 "
+            "(the paper's alpha=0.01 is a typo, docs/paper_readings.md Sec. 2). Use alpha > 1, e.g. 1.01 "
             "(cpg=synloco or cpg=paper_phi)."
         )
     return settled

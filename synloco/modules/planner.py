@@ -5,7 +5,7 @@ bool; writes ``cpg_signal`` (N, 2), the state used at this step, ``q_cpg``
 (N, 12) baseline joints [rad], and ``("next", "cpg_state")``, the state after
 one update. Where ``is_init`` is True the oscillator restarts at its phase-0
 state, so each robot's planner restarts at its own episode start, also under
-partial resets inside a torchrl ``Collector`` (SPEC Sec. 2 and 4).
+partial resets inside a torchrl ``Collector`` (docs/paper_readings.md Sec. 2 and 4).
 
 The env needs two transforms, like torchrl's ``LSTMModule``:
 ``InitTracker()`` (writes ``is_init``) and ``planner.make_tensordict_primer()``

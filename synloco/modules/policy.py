@@ -31,7 +31,7 @@ CRITIC_INPUT = "critic_input"
 PLANNER_SIGNALS = ("oscillator", "q_cpg")
 # Inputs appended to the paper's (policy.critic_privileged / actor_privileged): env key -> scale.
 # The first three are the simulator's truth (privileged; the paper's actor sees none of them,
-# SPEC Sec. 4); leg_velocity is the leg-odometry estimate a robot can compute from its own
+# docs/paper_readings.md Sec. 4); leg_velocity is the leg-odometry estimate a robot can compute from its own
 # noisy readings (synloco.modules.kinematics.leg_odometry), not privileged.
 PRIVILEGED = {K.BASE_LIN_VEL: 2.0, K.BASE_HEIGHT: 1.0, K.FOOT_AIR_TIME: 1.0, K.LEG_VELOCITY: 2.0}
 
@@ -48,7 +48,7 @@ class PolicyConfig:
     # extra keys for the critic only (PRIVILEGED); () = the paper's symmetric critic
     critic_privileged: tuple[str, ...] = ()
     # extra keys for the actor too (PRIVILEGED): NOT the paper's policy, which lacks the trunk
-    # velocity on purpose (SPEC Sec. 4); base_lin_vel is sim-only (a robot needs an estimator),
+    # velocity on purpose (docs/paper_readings.md Sec. 4); base_lin_vel is sim-only (a robot needs an estimator),
     # leg_velocity is the leg-odometry estimate from the actor's own readings
     actor_privileged: tuple[str, ...] = ()
 

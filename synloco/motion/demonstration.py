@@ -1,6 +1,6 @@
 """Foot-end demonstration for behaviour cloning: clip -> Go1 feet -> smooth periodic target (SYNLOCO Sec. III-B).
 
-Phase alignment (SPEC Sec. 3): frame k of an F-frame looping clip is at phase
+Phase alignment (docs/paper_readings.md Sec. 3): frame k of an F-frame looping clip is at phase
 k / (F - 1), so one clip cycle is one CPG period whatever the planner's
 frequency; phase 0 of the clip is phase 0 (the initial state) of the planner.
 """

@@ -1,4 +1,4 @@
-"""Gait statistics of foot trajectories: contacts and foot-height correlations (SYNLOCO Sec. V, SPEC Sec. 7).
+"""Gait statistics of foot trajectories: contacts and foot-height correlations (SYNLOCO Sec. V, docs/paper_readings.md Sec. 7).
 
 A trot moves diagonal feet (FR+RL, FL+RR) together and adjacent feet in
 antiphase, so the heights of diagonal feet correlate more than those of

@@ -46,7 +46,7 @@ from synloco.rewards.base import (
 )
 from synloco.rewards.registry import TERM_REGISTRY, get_term_class, suggest, term_params
 
-POLICY_DT = 0.02  # [s] 4 physics steps of 0.005 s per action (SPEC Sec. 1)
+POLICY_DT = 0.02  # [s] 4 physics steps of 0.005 s per action (docs/paper_readings.md Sec. 1)
 
 PAPER_WEIGHTS: dict[str, float] = {
     "tracking_lin_vel": 1.0,
@@ -70,10 +70,10 @@ class WeightedRewardSum(Transform):
     With ``only_positive`` the sum is clipped at 0 (``reward = dt * max(0, sum)``), as
     legged_gym's ``only_positive_rewards`` (its default), on which the paper's Isaac Gym
     training builds; the paper (Sec. IV-B) does not say. Without it a robot that is losing
-    its balance earns less than nothing per step, so ending the episode early pays: the
-    shipped policy, pushed, earned -0.081 per step until it fell against +0.032 when
+    its balance earns less than nothing per step, so ending the episode early pays: a
+    push-trained policy, pushed, earned -0.081 per step until it fell against +0.032 when
     walking. Clipping did not help there: it also drops the penalties that steer a pushed
-    robot upright, and falls rose (``results/push_recovery/README.md``, session 8).
+    robot upright, and falls rose (``docs/paper_readings.md`` Sec. 5).
 
     Reads ``("reward_terms", name)`` for each weighted term and *replaces* the
     env's ``"reward"`` (the base env's own reward is discarded). A weight of 0

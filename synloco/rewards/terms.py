@@ -119,7 +119,7 @@ class Orientation(RewardTerm):
 class BaseHeight(RewardTerm):
     """1 - exp(-(h - h*)^2 / sigma), trunk height penalty, paper weight -1.
 
-    SPEC Sec. 5 [resolved]: h* is the Go1's nominal trunk height *in the
+    docs/paper_readings.md Sec. 5: h* is the Go1's nominal trunk height *in the
     simulator*. The paper's 0.317 m was measured on the real robot; the MuJoCo
     Go1 stands at about 0.26-0.27 m in its home pose, hence the 0.27 m default.
 
@@ -161,7 +161,7 @@ class ActionRate(RewardTerm):
 
     The paper writes ||q*_{t-1} - q*_t||^2 without defining q*. Read here as
     the policy action, as legged_gym's ``_reward_action_rate`` does: the
-    residual joint command is ``action_scale * a`` (SPEC Sec. 1), so this is
+    residual joint command is ``action_scale * a`` (docs/paper_readings.md Sec. 1), so this is
     that residual's rate divided by action_scale^2 [rad^2]. The planner's own
     motion (q_CPG) is not penalised.
     """
@@ -194,8 +194,8 @@ class Termination(RewardTerm):
 
     Not in the paper's table: legged_gym's ``termination`` term, weight 0 here
     (logged only). With a negative weight falling costs more than the
-    penalties a robot collects while it fights a push
-    (``results/push_recovery/README.md``, session 8). It reads torchrl's
+    penalties a robot collects while it fights a push (``docs/paper_readings.md``
+    Sec. 5: at ``-200`` it did not lower the falls). It reads torchrl's
     ``"terminated"`` done key, which every torchrl env writes, so it is checked
     in the data, not in the observation spec.
     """
@@ -222,8 +222,8 @@ class SwingContact(RewardTerm):
     cycle: so a foot dragged through the upper half of its planned swing
     counts 1 per step. Use a negative weight (``+reward.terms.swing_contact=-1.0``, ``+stage=swing``).
     Without it the trained policies keep the rear feet down at 0.25-0.5 m/s
-    (in contact in 94-100 % of their planned swing, ``results/push_recovery/``
-    session 9), which neither the air-time nor the foot-position term prevents.
+    (in contact in 94-100 % of their planned swing, ``docs/paper_readings.md``
+    Sec. 5), which neither the air-time nor the foot-position term prevents.
     It is gated like the air-time term (``air_time_min_command``): the planner
     steps whatever the command, and a robot told to stand is not charged.
 
@@ -308,7 +308,7 @@ class FeetAirTime(RewardTerm):
 class FootPosition(RewardTerm):
     """Sum over feet of exp(-||p_f - p_d||^2 / sigma), paper weight 0.3.
 
-    SPEC Sec. 5 [resolved]: p_d is the planner's desired foot position (forward
+    docs/paper_readings.md Sec. 5: p_d is the planner's desired foot position (forward
     kinematics of q_CPG, ``foot_pos_des_b``) and p_f the actual one
     (``foot_pos_b``), both in the body frame [m]. Its maximum is the number of
     feet (4).
