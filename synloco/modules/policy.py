@@ -129,10 +129,10 @@ def input_layout(cfg: PolicyConfig, planner: bool) -> dict[str, tuple[str, ...]]
     """The order of the actor's and critic's input blocks, as :func:`make_actor_critic` builds them."""
     signals = tuple(cfg.planner_signal) if planner else ()
     return {"actor": (K.OBSERVATION, *signals, *cfg.actor_privileged),
-            "critic": (K.OBSERVATION, *signals, *_critic_extra(cfg))}
+            "critic": (K.OBSERVATION, *signals, *critic_extra(cfg))}
 
 
-def _critic_extra(cfg: PolicyConfig) -> tuple[str, ...]:
+def critic_extra(cfg: PolicyConfig) -> tuple[str, ...]:
     """The critic's keys after the actor's observation: its own, then the actor's others (an input
     added to the actor's lands after the critic's, so a warm start only appends)."""
     return tuple(cfg.critic_privileged) + tuple(k for k in cfg.actor_privileged if k not in cfg.critic_privileged)
@@ -160,7 +160,7 @@ def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
         TensorDictSequential(*prefix, to_input, dist_params),
         in_keys=["loc", "scale"], out_keys=["action"], spec=env.action_spec,
         distribution_class=IndependentNormal, return_log_prob=True)
-    to_critic_input = PolicyInput(signals, _critic_extra(cfg), out_key=CRITIC_INPUT, option="critic_privileged")
+    to_critic_input = PolicyInput(signals, critic_extra(cfg), out_key=CRITIC_INPUT, option="critic_privileged")
     n_critic_in = to_critic_input(probe).get(CRITIC_INPUT).shape[-1]
     value_net = _mlp(1, cfg.critic_hidden, cfg.activation)
     value_net(torch.zeros(1, n_critic_in))

@@ -1,0 +1,198 @@
+"""Learning efficiency: synloco's PPO loop against rsl_rl's on the same Go1 env, seeds and frames.
+
+    python benchmarks/learning_efficiency.py --short                  # a 2-minute check of both loops
+    python benchmarks/learning_efficiency.py --seeds 0 1 --iterations 400 --out results/learning_efficiency
+    python benchmarks/learning_efficiency.py --iterations 400 -- algo=ppo_cpu +experiment=ablation_no_cpg
+
+Both loops train on ``synloco.train.make_env`` of the same Hydra config (the
+trailing overrides): synloco's through ``synloco.train.train``, rsl_rl's through
+``synloco.peers.rsl_rl.train_rsl_rl`` (needs ``pip install -e '.[peer]'``).
+Each run's per-iteration metrics go to ``<out>/metrics_<loop>_s<seed>.jsonl``;
+the figure ``<out>/learning_efficiency.png`` plots ``tracking_lin_vel``,
+``tracking_ang_vel``, the velocity errors, the command slope and the learning
+rate against env steps; ``<out>/summary.json`` and the printed table give the env
+steps each run needs to bring the linear-velocity error on the training commands
+(a moving average over ``--window`` iterations) under each ``--criteria`` value,
+and the ratio synloco / rsl_rl (<= 1: synloco needs no more steps).
+Run nothing else on the machine meanwhile: two trainings on two cores slow each other.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "disable")
+REPO = Path(__file__).resolve().parents[1]
+LOOPS = ("synloco", "rsl_rl")
+PANELS = (("reward/tracking_lin_vel", "tracking_lin_vel (term)"), ("reward/tracking_ang_vel", "tracking_ang_vel (term)"),
+          ("train/lin_vel_error", "|v*_xy - v_xy| [m/s]"), ("train/ang_vel_error", "|w*_z - w_z| [rad/s]"),
+          ("train/vx_command_slope", "v_x command slope"), ("train/lr", "learning rate"))
+SHORT = ["algo.num_envs=64", "algo.steps_per_env=24", "env.nthread=2"]
+
+
+def compose(overrides: list[str], seed: int, run_dir: Path):
+    from hydra import compose as hydra_compose, initialize_config_dir
+
+    import synloco.train  # noqa: F401  (registers the config schema)
+
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
+        return hydra_compose("config", overrides=[*overrides, f"seed={seed}", f"run_dir={run_dir}",
+                                                  "logger.mode=disabled", "checkpoint_every=0"])
+
+
+def run(loop: str, seed: int, iterations: int, overrides: list[str], out: Path) -> list[dict]:
+    """Train one loop on one seed; writes and returns its per-iteration metrics."""
+    from tqdm.auto import tqdm
+
+    cfg = compose([*overrides, f"algo.iterations={iterations}"], seed, out / f"run_{loop}_s{seed}")
+    path = out / f"metrics_{loop}_s{seed}.jsonl"
+    if loop == "synloco":
+        from synloco.train import train
+
+        history = train(cfg)["history"]
+    else:
+        from synloco.peers.rsl_rl import train_rsl_rl
+
+        bar = tqdm(total=iterations, desc=f"rsl_rl s{seed}", unit="it", dynamic_ncols=True)
+        history = train_rsl_rl(cfg, on_iteration=lambda m: bar.update(1))
+        bar.close()
+    with open(path, "w") as f:
+        for m in history:
+            f.write(json.dumps({k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                                for k, v in m.items()}) + "\n")
+    return history
+
+
+def load(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def series(history: list[dict], key: str) -> np.ndarray:
+    return np.array([np.nan if h.get(key) is None else float(h[key]) for h in history])
+
+
+def moving_average(x: np.ndarray, window: int) -> np.ndarray:
+    """Trailing mean over ``window`` values (fewer at the start), NaNs skipped."""
+    out = np.full(len(x), np.nan)
+    for i in range(len(x)):
+        w = x[max(0, i - window + 1):i + 1]
+        if np.isfinite(w).any():
+            out[i] = np.nanmean(w)
+    return out
+
+
+def steps_to_reach(history: list[dict], threshold: float, window: int) -> float | None:
+    """Env steps at the first iteration whose moving-average linear-velocity error is under ``threshold``."""
+    err = moving_average(series(history, "train/lin_vel_error"), window)
+    hit = np.flatnonzero(err < threshold)
+    return float(history[hit[0]]["train/frames"]) if len(hit) else None
+
+
+def summarise(runs: dict[tuple[str, int], list[dict]], criteria, window: int) -> dict:
+    """Steps to each criterion per run, the mean per loop and the ratio synloco / rsl_rl."""
+    table = {"window": window, "criteria": list(criteria), "runs": {}, "ratio": {}}
+    for (loop, seed), h in sorted(runs.items()):
+        table["runs"][f"{loop}_s{seed}"] = {
+            "frames": h[-1]["train/frames"], "final_lin_vel_error": float(moving_average(
+                series(h, "train/lin_vel_error"), window)[-1]),
+            "final_lr": h[-1].get("train/lr"), "median_lr": float(np.nanmedian(series(h, "train/lr"))),
+            "steps_to": {str(c): steps_to_reach(h, c, window) for c in criteria}}
+    for c in criteria:
+        means = {}
+        for loop in LOOPS:
+            got = [r["steps_to"][str(c)] for k, r in table["runs"].items() if k.startswith(loop + "_s")]
+            # a run that never reaches it counts as its whole budget: a lower bound on its need
+            fill = [g if g is not None else table["runs"][k]["frames"] * 1.0
+                    for g, k in zip(got, [k for k in table["runs"] if k.startswith(loop + "_s")])]
+            means[loop] = (float(np.mean(fill)), all(g is not None for g in got)) if got else None
+        if means.get("synloco") and means.get("rsl_rl"):
+            (s, s_ok), (r, r_ok) = means["synloco"], means["rsl_rl"]
+            table["ratio"][str(c)] = {"synloco": s, "rsl_rl": r, "ratio": s / r,
+                                      "reached": {"synloco": s_ok, "rsl_rl": r_ok}}
+    return table
+
+
+def plot(runs: dict[tuple[str, int], list[dict]], path: Path, window: int) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 3, figsize=(14, 7), sharex=True)
+    colours = {"synloco": "tab:blue", "rsl_rl": "tab:orange"}
+    for (loop, seed), h in sorted(runs.items()):
+        steps = series(h, "train/frames") / 1e6
+        for ax, (key, label) in zip(axes.flat, PANELS):
+            y = series(h, key)
+            y = y if key == "train/lr" else moving_average(y, window)
+            ax.plot(steps, y, color=colours[loop], ls="-" if seed == min(s for _, s in runs) else "--",
+                    label=f"{loop} seed {seed}")
+            ax.set_title(label)
+            if key == "train/lr":
+                ax.set_yscale("log")
+    for ax in axes[-1]:
+        ax.set_xlabel("env steps [M]")
+    axes.flat[0].legend(fontsize=8)
+    fig.suptitle(f"synloco vs rsl_rl PPO on the same Go1 env (moving average over {window} iterations)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def report(table: dict) -> str:
+    lines = [f"{'run':<14}{'frames':>12}{'final err':>11}{'median lr':>11}"
+             + "".join(f"{'err<' + str(c):>12}" for c in table["criteria"])]
+    for name, r in table["runs"].items():
+        lines.append(f"{name:<14}{r['frames']:>12,}{r['final_lin_vel_error']:>11.3f}{r['median_lr']:>11.2e}"
+                     + "".join(f"{(f'{v / 1e6:.2f}M' if v is not None else 'not reached'):>12}"
+                               for v in r["steps_to"].values()))
+    for c, r in table["ratio"].items():
+        lines.append(f"criterion err < {c}: steps synloco / rsl_rl = {r['ratio']:.2f}"
+                     + ("" if all(r["reached"].values()) else "  (a run that did not reach it counts its budget)"))
+    return "\n".join(lines)
+
+
+def main(argv=None) -> dict:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--short", action="store_true", help="64 robots, 20 iterations, seed 0: a quick check")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    p.add_argument("--iterations", type=int, default=300)
+    p.add_argument("--loops", nargs="+", default=list(LOOPS), choices=LOOPS)
+    p.add_argument("--criteria", type=float, nargs="+", default=[0.5, 0.35, 0.25], help="lin-vel errors [m/s]")
+    p.add_argument("--window", type=int, default=20, help="moving-average window [iterations]")
+    p.add_argument("--out", type=Path, default=REPO / "outputs" / "learning_efficiency")
+    p.add_argument("--replot", action="store_true", help="only re-read <out>/metrics_*.jsonl, plot and tabulate")
+    p.add_argument("overrides", nargs="*", help="Hydra overrides of the training config (after --)")
+    args = p.parse_args(argv)
+    overrides = list(args.overrides)
+    if args.short:
+        args.seeds, args.iterations, args.window = args.seeds[:1], 20, 5
+        overrides = SHORT + overrides
+    args.out.mkdir(parents=True, exist_ok=True)
+    runs = {}
+    if args.replot:
+        for path in sorted(args.out.glob("metrics_*_s*.jsonl")):
+            loop, seed = path.stem[len("metrics_"):].rsplit("_s", 1)
+            runs[(loop, int(seed))] = load(path)
+    else:
+        for seed in args.seeds:
+            for loop in args.loops:
+                runs[(loop, seed)] = run(loop, seed, args.iterations, overrides, args.out)
+    table = summarise(runs, args.criteria, args.window)
+    table["command"] = "python benchmarks/learning_efficiency.py " + " ".join(sys.argv[1:] if argv is None else argv)
+    (args.out / "summary.json").write_text(json.dumps(table, indent=1))
+    plot(runs, args.out / "learning_efficiency.png", args.window)
+    print(report(table))
+    print(f"figure: {args.out / 'learning_efficiency.png'}")
+    return table
+
+
+if __name__ == "__main__":
+    main()

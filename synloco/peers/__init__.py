@@ -1,0 +1,1 @@
+"""Peer learners run on synloco's env for comparison (optional extras)."""

@@ -1,0 +1,97 @@
+"""rsl_rl's PPO on synloco's env (synloco.peers.rsl_rl) and the learning-efficiency benchmark's arithmetic."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+
+import synloco.train as T
+from synloco.config import policy_config
+from synloco.modules.policy import CRITIC_INPUT, POLICY_INPUT, make_actor_critic
+
+pytest.importorskip("rsl_rl", reason="the peer extra: pip install -e '.[peer]'")
+from synloco.peers.rsl_rl import RslRlGo1Env, rsl_rl_config, train_rsl_rl  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+TINY = ["algo.num_envs=8", "algo.steps_per_env=8", "algo.num_minibatches=2", "algo.epochs=1",
+        "algo.iterations=1", "logger.mode=disabled", "logger.progress=false", "torch_threads=1",
+        "env.nthread=1", "checkpoint_every=0"]
+
+
+def _cfg(*overrides):
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
+        return compose("config", overrides=[*TINY, *overrides])
+
+
+@pytest.mark.parametrize("experiment", ["synloco", "ablation_no_cpg"])
+def test_adapter_feeds_rsl_rl_what_synlocos_actor_and_critic_see(experiment):
+    cfg = _cfg(f"+experiment={experiment}")
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner)
+    vec = RslRlGo1Env(env, planner, policy_config(cfg.policy))
+    _, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
+    td = vec._td.clone()
+    obs = vec.get_observations()
+    assert torch.equal(obs["policy"], actor(td)[POLICY_INPUT])
+    assert torch.equal(obs["critic"], critic(td)[CRITIC_INPUT])
+    assert vec.num_envs == 8 and vec.num_actions == 12
+
+
+def test_adapter_marks_time_limits_as_time_outs_and_steps_the_planner():
+    cfg = _cfg("env.task.episode_length_s=0.1", "env.task.push_interval_s=0")  # 5 policy steps
+    planner = T.make_planner(cfg)
+    vec = RslRlGo1Env(T.make_env(cfg, planner), planner, policy_config(cfg.policy))
+    signals = []
+    for step in range(1, 7):
+        obs, reward, done, extras = vec.step(torch.zeros(8, 12))
+        signals.append(vec._td["cpg_signal"].clone())
+        assert reward.shape == (8,) and torch.isfinite(reward).all()
+        fell = vec.last_next["terminated"].reshape(-1)
+        assert torch.equal(extras["time_outs"], done & ~fell)
+        if step == 5:
+            assert (done | fell).all() and extras["time_outs"][~fell].all()
+        else:
+            assert not extras["time_outs"].any()
+    assert not torch.allclose(signals[0], signals[1])  # the oscillator advances every step
+    assert torch.allclose(signals[4], planner.init_state.expand(8, 2))  # and restarts with each episode
+
+
+def test_rsl_rl_config_carries_synlocos_ppo_settings():
+    cfg = _cfg("algo.lr=3e-4", "algo.epochs=3", "algo.desired_kl=0.02")
+    run = rsl_rl_config(cfg)
+    alg = run["algorithm"]
+    assert (alg["learning_rate"], alg["num_learning_epochs"], alg["desired_kl"]) == (3e-4, 3, 0.02)
+    assert run["actor"]["hidden_dims"] == [512, 256, 128] and run["num_steps_per_env"] == 8
+
+
+def test_one_rsl_rl_iteration_trains_and_logs_synlocos_metrics():
+    cfg = _cfg()
+    history = train_rsl_rl(cfg, iterations=2)
+    assert [h["train/frames"] for h in history] == [64, 128]
+    for key in ("reward/tracking_lin_vel", "train/lin_vel_error", "train/lr", "train/loss_critic"):
+        assert torch.isfinite(torch.tensor(history[-1][key])), key
+    assert history[-1]["train/lr"] != cfg.algo.lr  # the adaptive rule ran
+
+
+def _bench():
+    spec = importlib.util.spec_from_file_location("learning_efficiency", REPO / "benchmarks" / "learning_efficiency.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_steps_to_criterion_by_hand():
+    b = _bench()
+    errors = [0.8, 0.6, 0.4, 0.3, 0.2, 0.1]
+    hist = [{"train/lin_vel_error": e, "train/frames": 100 * (i + 1)} for i, e in enumerate(errors)]
+    # window 2: averages 0.8, 0.7, 0.5, 0.35, 0.25, 0.15
+    assert b.steps_to_reach(hist, 0.36, 2) == 400
+    assert b.steps_to_reach(hist, 0.25, 2) == 600
+    assert b.steps_to_reach(hist, 0.1, 2) is None
+    runs = {("synloco", 0): hist, ("rsl_rl", 0): hist[:1] + [dict(h, **{"train/lin_vel_error": 0.9})
+                                                            for h in hist[1:]]}
+    table = b.summarise(runs, [0.36], 2)
+    assert table["ratio"]["0.36"]["ratio"] == pytest.approx(400 / 600)  # rsl_rl never reaches it: its budget
+    assert table["ratio"]["0.36"]["reached"] == {"synloco": True, "rsl_rl": False}
