@@ -211,6 +211,12 @@ class Rollout:
         series = {f: getattr(self, f)[k:] for f in self._series()}
         return Rollout(dt=self.dt, survived=self.survived, first_step=self.first_step + k, **series)
 
+    def head(self, seconds: float) -> Rollout:
+        """The first ``seconds`` [s] of samples (with :meth:`after`, a window of the run)."""
+        k = int(round(seconds / self.dt))
+        series = {f: getattr(self, f)[:k] for f in self._series()}
+        return Rollout(dt=self.dt, survived=self.survived, first_step=self.first_step, **series)
+
     def select(self, robots) -> Rollout:
         """Robots ``robots`` (indices or a bool mask) only."""
         series = {f: getattr(self, f)[:, robots] for f in self._series()}

@@ -280,7 +280,8 @@ def terrain_height(cfg: ModelConfig, xy: np.ndarray) -> np.ndarray:
     return np.zeros(xy.shape[:-1])
 
 
-def _add_ground(spec: mujoco.MjSpec, cfg: ModelConfig) -> None:
+def add_ground(spec: mujoco.MjSpec, cfg: ModelConfig) -> None:
+    """The floor of ``cfg.ground`` (a plane through the origin, friction 1 as Menagerie's scene) and a light."""
     floor = spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
                                     size=[0, 0, 0.05], rgba=[0.35, 0.45, 0.55, 1])
     floor.friction = [1.0, 0.005, 0.0001]
@@ -360,7 +361,7 @@ def build_spec(cfg: ModelConfig = ModelConfig()) -> mujoco.MjSpec:
     """The full scene as an ``MjSpec`` (robot, ground, sensors, options, home key)."""
     cfg.validate()
     spec = load_user_spec(cfg.mjcf_path) if cfg.mjcf_path else build_robot_spec()
-    _add_ground(spec, cfg)
+    add_ground(spec, cfg)
     _add_sensors(spec)
     _apply_options(spec, cfg)
     qpos = np.concatenate([[0, 0, HOME_HEIGHT, 1, 0, 0, 0], DEFAULT_JOINT_POS])
