@@ -1,6 +1,7 @@
 # Behaviour cloning of the gait planner (SYNLOCO Sec. III-B; docs/paper_readings.md Sec. 3): python -m synloco.bc
 defaults:
   - cpg: synloco
+  - override hydra/job_logging: stdout
   - _self_
 
 data_dir: null               # null: $SYNLOCO_DATA, else ../shared/data next to the repo
@@ -16,6 +17,10 @@ adam:
   lr: 1.0e-3
   iterations: 2000
   joint_limit_weight: 100.0  # penalty per rad^2 outside the Go1 joint ranges
-output_dir: null             # null: Hydra's run directory
+output_dir: null             # null: Hydra's run directory, outputs/bc/<time>
 weights_path: null           # null: <output_dir>/planner.pt
 plots: true
+
+hydra:
+  run:
+    dir: outputs/bc/${now:%Y%m%d-%H%M%S}  # the weights, plots and the run's config (.hydra/); logs to the terminal

@@ -9,6 +9,7 @@ defaults:
   - algo: ppo_cpu
   - curriculum: impulse
   - logger: wandb_offline
+  - override hydra/job_logging: stdout
   - _self_
 # experiments are added on the command line: +experiment=NAME (conf/experiment/)
 
@@ -26,9 +27,13 @@ policy:
   # tracking. [] = the symmetric critic. Valid keys: synloco.modules.policy.PRIVILEGED.
   critic_privileged: [base_lin_vel]
 
+# Hydra writes nothing of its own: a run's folder is run_dir, else runs/go1__<name>__<seed>__<time>
+# (task__experiment__seed__time), holding config.yaml, metrics.jsonl, checkpoints and the wandb run;
+# a sweep job's folder is hydra.sweep.subdir under multirun/<time>/. Logs go to the terminal only.
 hydra:
+  output_subdir: null
   run:
-    dir: runs/go1__${name}__${seed}__${now:%Y%m%d-%H%M%S}  # task__experiment__seed__time
+    dir: .
   sweep:
     dir: multirun/${now:%Y%m%d-%H%M%S}
     subdir: go1__${name}__${seed}

@@ -4,6 +4,7 @@
 # Schema: synloco.deploy.DeployConfig.
 defaults:
   - deploy_schema
+  - override hydra/job_logging: stdout
   - _self_
 
 policy: null            # required: an exported controller (TorchScript with synloco_export.json)

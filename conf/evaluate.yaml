@@ -3,10 +3,11 @@
 # Schema: synloco.evaluate.EvalConfig. Smoke run: quick=true num_robots=2.
 defaults:
   - evaluate_schema
+  - override hydra/job_logging: stdout
   - _self_
 
 checkpoint: null        # null: the shipped policy synloco/assets/policy_synloco.pt
-out_dir: null           # null: results/eval/<checkpoint name>
+out_dir: null           # null: outputs/eval/<checkpoint name> (ignored by git); a study: results/<study>/
 protocols: [ramp, fixed, robustness, joystick]
 num_robots: 8           # per fixed command, per robustness scenario, joystick
 repeats: 5              # ramp repeats, one robot each (the paper: five)
@@ -71,8 +72,10 @@ plots: true
 torch_threads: 1
 nthread: 1              # MuJoCo batch threads
 
+# Hydra writes nothing of its own (no run folder, no log file): the outputs are the ones above.
 hydra:
+  output_subdir: null
   run:
-    dir: outputs/evaluate/${now:%Y%m%d-%H%M%S}
+    dir: .
   job:
     chdir: false

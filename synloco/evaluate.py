@@ -14,7 +14,8 @@ unless a protocol says otherwise:
 - ``robustness``: 11 kg payload at 0.8 m/s, 10 deg uphill and downhill, soft
   ground, a foot-friction sweep (randomisation off so the friction holds),
   pushes, and the ``menagerie`` contact preset (sim-to-sim): survival rate,
-  forward tracking error and mean velocity;
+  the forward speed achieved (mean, fraction of the command, tracking error)
+  and the heading change over the run;
 - ``joystick``: smooth time-varying v*_x in [0, 1] m/s and w*_z in [-1, 1] rad/s.
 
 The "varying" column of the trunk table pools the ramp and joystick runs.
@@ -27,9 +28,11 @@ disabled; each protocol imposes its commands every step with
 :meth:`synloco.envs.batched.Go1Env.set_commands`, after ``settle`` s at zero
 command that let the robot land from its spawn (not recorded).
 
-Outputs in ``out_dir``: PNG plots, ``trunk_states.md/.csv``, ``metrics.json``
-(every number; nan as null) and ``report.md``. ``evaluate(cfg)`` is
-importable; the Hydra entry point at the bottom only wraps it.
+Outputs in ``out_dir`` (default ``outputs/eval/<checkpoint name>``, ignored by
+git): PNG plots, ``trunk_states.md/.csv``, ``metrics.json`` (every number; nan
+as null), ``eval_config.yaml`` and ``report.md``; an earlier evaluation's files
+there are removed first. Each protocol prints a line as it finishes.
+``evaluate(cfg)`` is importable; the Hydra entry point at the bottom only wraps it.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ import dataclasses
 import json
 import math
 import os
+import time
 import warnings
 from collections import Counter
 from dataclasses import dataclass, field
@@ -100,7 +104,7 @@ class EvalConfig:
     """The evaluation's options; ``conf/evaluate.yaml`` holds the paper's scenarios and task defaults."""
 
     checkpoint: Optional[str] = None  # None: the shipped policy (synloco/assets/policy_synloco.pt)
-    out_dir: Optional[str] = None  # None: results/eval/<checkpoint name>
+    out_dir: Optional[str] = None  # None: outputs/eval/<checkpoint name>
     protocols: List[str] = field(default_factory=lambda: list(PROTOCOLS))
     num_robots: int = 8  # robots per fixed command and per robustness scenario
     repeats: int = 5  # ramp repeats (one robot each)
@@ -533,7 +537,8 @@ def robustness_scenarios(cfg, selected: bool = True) -> dict[str, Scenario]:
 
 
 def robustness_protocol(ctx: Context) -> dict:
-    """Payload, slopes, soft ground, friction, pushes, contact preset: survival and tracking (Sec. V-B)."""
+    """Payload, slopes, soft ground, friction, pushes, contact preset (Sec. V-B): survival, and what the
+    robots achieved: forward speed (mean, fraction of the command, error) and heading change."""
     d, n = ctx.d, int(ctx.cfg.num_robots)
     results = {}
     for name, sc in robustness_scenarios(ctx.cfg).items():
@@ -542,26 +547,33 @@ def robustness_protocol(ctx: Context) -> dict:
         env = make_protocol_env(ctx.pol, ctx.cfg, robots, model=sc.model, task=sc.task)
         cmd = np.array([sc.vx, 0.0, 0.0])
         r = run_rollout(ctx.pol, env, lambda k: cmd, ctx.steps(seconds), ctx.steps(d.settle))
-        t = forward_tracking(r.after(d.discard))
+        measured = r.after(d.discard)
+        t = forward_tracking(measured)
+        heading = np.abs(np.degrees(M.heading_change(measured.ang_vel[..., 2], measured.dt, measured.alive)))
         results[name] = {"vx_command": sc.vx, "survival_rate": M.survival_rate(~r.alive),
                          "tracking_error": t["mae"], "mean_velocity": t["mean"], "velocity_std": t["std"],
+                         "speed_ratio": t["mean"] / sc.vx if sc.vx else NAN,
+                         "heading_change_deg": float(heading.mean()), "heading_change_max_deg": float(heading.max()),
                          "robots": robots, "duration_s": seconds, "model": dict(sc.model), "task": dict(sc.task)}
         if _one_push(env.base_env.task, ctx.steps(seconds) + ctx.steps(d.settle)):
             results[name]["falls_by_push"] = M.falls_by_push(env.base_env.task.last_push, ~r.survived)
-    rows = [[name, f"{res['vx_command']:g}", f"{res['survival_rate']:.0%}", res["tracking_error"],
-             res["mean_velocity"], f"{res['robots']} x {res['duration_s']:g} s",
-             _describe(res["model"], res["task"])] for name, res in results.items()]
+    rows = [[name, f"{res['vx_command']:g}", f"{res['survival_rate']:.0%}", res["mean_velocity"],
+             _pct(res["speed_ratio"]), res["tracking_error"],
+             f"{_fmt(res['heading_change_deg'], 1)} / {_fmt(res['heading_change_max_deg'], 1)}",
+             f"{res['robots']} x {res['duration_s']:g} s", _describe(res["model"], res["task"])]
+            for name, res in results.items()]
     push_rows = [[name, f"{b['lo']:g}-{b['hi']:g}", b["robots"], _pct(b["fall_rate"])]
                  for name, res in results.items() for b in res.get("falls_by_push", [])]
     ctx.sections.append(Section(
         "Robustness",
-        f"{n} robots per scenario, {d.robustness:g} s, unless the row says otherwise; tracking after the first "
-        f"{d.discard:g} s. "
+        f"{n} robots per scenario, {d.robustness:g} s, unless the row says otherwise; speed and heading after "
+        f"the first {d.discard:g} s. The heading change is each robot's turn off its straight-ahead course "
+        "(|integrated yaw rate|), the mean over robots / the largest. "
         "Slopes: the robot walks +x, so +deg is uphill. The paper's payload is 11 kg (4.5 kg under and 6.5 kg "
         "on top of the trunk) at 0.8 m/s, far beyond the +-1 kg trained; `menagerie` is the other contact "
         "preset (sim-to-sim).",
-        tables=[markdown_table(["scenario", "v*_x (m/s)", "survival", "v_x abs. error (m/s)", "v_x mean (m/s)",
-                                "robots x time", "changes"], rows)]
+        tables=[markdown_table(["scenario", "v*_x (m/s)", "survival", "v_x mean (m/s)", "v_x / v*_x",
+                                "v_x abs. error (m/s)", "heading change (deg)", "robots x time", "changes"], rows)]
         + ([markdown_table(["scenario (one push per robot)", "push size \\|dv_xy\\| (m/s)", "robots", "falls"],
                            push_rows)] if push_rows else [])))
     return results
@@ -574,8 +586,8 @@ def _one_push(task, steps: int) -> bool:
     return bool(task.cfg.randomize) and p > 0 and p + j <= steps < 2 * p - j
 
 
-def _pct(x: float) -> str:
-    return "/" if x != x else f"{x:.0%}"
+def _pct(x: float | None) -> str:
+    return "/" if x is None or x != x else f"{x:.0%}"
 
 
 def _describe(model: dict, task: dict) -> str:
@@ -650,9 +662,31 @@ def _fmt(x: float, digits: int = 3) -> str:
 # the entry point
 # ---------------------------------------------------------------------------
 def default_out_dir(path: Path) -> Path:
-    """``results/eval/<name>``: the file stem, prefixed by the run folder for ``checkpoint_*`` files."""
+    """``outputs/eval/<name>``: the file stem, prefixed by the run folder for ``checkpoint_*`` files."""
     name = f"{path.parent.name}__{path.stem}" if path.stem.startswith("checkpoint") else path.stem
-    return Path("results") / "eval" / name
+    return Path("outputs") / "eval" / name
+
+
+# what evaluate() writes into its folder (with the PNGs of PLOT_PATTERNS)
+REPORT_FILES = ("report.md", "metrics.json", "eval_config.yaml", "trunk_states.md", "trunk_states.csv")
+PLOT_PATTERNS = ("velocity_tracking.png", "foot_xz_*.png", "contact_pattern_*.png", "foot_path_3d_*.png",
+                 "joystick.png")
+
+
+def clear_previous(out: Path) -> list[Path]:
+    """Removes the files an earlier evaluation wrote in ``out`` and returns them.
+
+    A rerun with fewer protocols would otherwise leave the earlier run's plots
+    beside the new report. Only a folder holding an earlier ``eval_config.yaml``
+    is touched, and only the names of :data:`REPORT_FILES` and :data:`PLOT_PATTERNS`.
+    """
+    if not (out / "eval_config.yaml").is_file():
+        return []
+    stale = [out / name for name in REPORT_FILES if (out / name).is_file()]
+    stale += sorted({p for pattern in PLOT_PATTERNS for p in out.glob(pattern) if p.is_file()})
+    for path in stale:
+        path.unlink()
+    return stale
 
 
 def _json_safe(x):
@@ -684,6 +718,7 @@ def evaluate(cfg: DictConfig | EvalConfig) -> dict:
     pol = _with_nthread(load_policy(cfg.checkpoint), cfg.nthread)
     out = Path(cfg.out_dir) if cfg.out_dir else default_out_dir(pol.path)
     out.mkdir(parents=True, exist_ok=True)
+    clear_previous(out)
     d = durations(cfg)
     ctx = Context(pol=pol, cfg=cfg, d=d, out=out)
     metrics: dict[str, Any] = {
@@ -700,9 +735,12 @@ def evaluate(cfg: DictConfig | EvalConfig) -> dict:
     ctx.sections.append(setup)
     runners = {"ramp": ramp_protocol, "fixed": fixed_protocol, "robustness": robustness_protocol,
                "joystick": joystick_protocol}
-    for name in PROTOCOLS:  # fixed order: the trunk table needs ramp/joystick pooled first
-        if name in cfg.protocols:
-            metrics[name] = runners[name](ctx)
+    todo = [name for name in PROTOCOLS if name in cfg.protocols]  # the trunk table needs ramp/joystick pooled first
+    for i, name in enumerate(todo, 1):
+        start = time.perf_counter()
+        metrics[name] = runners[name](ctx)
+        lines = protocol_lines(name, _json_safe(metrics[name]))
+        print(f"[{i}/{len(todo)}] {name} ({time.perf_counter() - start:.0f} s): " + "\n    ".join(lines), flush=True)
     table = trunk_table(ctx, metrics.get("fixed"))
     if table:
         metrics["trunk_table"] = {"columns": [str(c) for c in M.TRUNK_TABLE_COLUMNS], "ours": table,
@@ -721,22 +759,33 @@ def _ordered(sections: list[Section]) -> list[Section]:
     return rest[:1] + trunk + rest[1:]
 
 
+def protocol_lines(name: str, m: dict) -> list[str]:
+    """Terminal lines of one protocol's metrics (as in metrics.json): what each run achieved."""
+    if name == "ramp":
+        return [f"ramp: survival {_pct(m['survival_rate'])}, |v*-v| {_fmt(m['tracking']['mae'])} m/s, "
+                f"v_x {_fmt(m['hold_tracking']['mean'])} m/s in the 1 m/s hold"]
+    if name == "fixed":
+        return [f"{v} m/s: survival {_pct(res['survival_rate'])}, v_x {_fmt(res['tracking']['mean'])} m/s, "
+                f"gait {res['gait'].get('gait', '/')}, {_fmt(res['gait'].get('frequency_hz'), 2)} Hz"
+                for v, res in m.items()]
+    if name == "robustness":
+        return [f"{sc}: survival {_pct(res['survival_rate'])}, v_x {_fmt(res['mean_velocity'])} m/s "
+                f"({_pct(res.get('speed_ratio'))} of {res['vx_command']:g}), heading change "
+                f"{_fmt(res.get('heading_change_deg'), 1)} deg (max {_fmt(res.get('heading_change_max_deg'), 1)})"
+                for sc, res in m.items()]
+    if name == "joystick":
+        return [f"joystick: survival {_pct(m['survival_rate'])}, |v*x-vx| {_fmt(m['vx']['mae'])} m/s, "
+                f"|w*z-wz| {_fmt(m['wz']['mae'])} rad/s"]
+    return []
+
+
 def summary_lines(result: dict) -> list[str]:
-    """A few lines for the terminal."""
+    """A few lines for the terminal: every protocol's :func:`protocol_lines`, then the report's path."""
     m = result["metrics"]
     lines = [f"checkpoint {m['checkpoint']} (iteration {m['iteration']})"]
-    if "ramp" in m:
-        lines.append(f"ramp: survival {m['ramp']['survival_rate']:.0%}, |v*-v| {_fmt(m['ramp']['tracking']['mae'])} m/s")
-    for v, res in m.get("fixed", {}).items():
-        g = res["gait"]
-        lines.append(f"{v} m/s: survival {res['survival_rate']:.0%}, v_x {_fmt(res['tracking']['mean'])} m/s, "
-                     f"gait {g.get('gait', '/')}, {_fmt(g.get('frequency_hz'), 2)} Hz")
-    for name, res in m.get("robustness", {}).items():
-        lines.append(f"{name}: survival {res['survival_rate']:.0%}, |v*-v| {_fmt(res['tracking_error'])} m/s")
-    if "joystick" in m:
-        j = m["joystick"]
-        lines.append(f"joystick: survival {j['survival_rate']:.0%}, |v*x-vx| {_fmt(j['vx']['mae'])} m/s, "
-                     f"|w*z-wz| {_fmt(j['wz']['mae'])} rad/s")
+    for name in PROTOCOLS:
+        if name in m:
+            lines += protocol_lines(name, m[name])
     lines.append(f"report: {result['report']}")
     return lines
 

@@ -236,9 +236,9 @@ def main() -> None:
     from hydra.core.config_store import ConfigStore
 
     os.environ.setdefault("MUJOCO_GL", "disable")
-    ConfigStore.instance().store(name="export", node=ExportConfig)
+    ConfigStore.instance().store(name="export_schema", node=ExportConfig)
 
-    @hydra.main(config_path=None, config_name="export", version_base=None)
+    @hydra.main(config_path="../conf", config_name="export", version_base=None)
     def _main(cfg: ExportConfig) -> None:
         from synloco.policy_io import load_policy
 

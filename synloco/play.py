@@ -129,7 +129,7 @@ class CameraConfig:
 @dataclass
 class PlayConfig:
     checkpoint: Optional[str] = None  # None: the shipped policy
-    out: Optional[str] = None  # .mp4 or .gif; None: results/play/<checkpoint name>.<mp4|gif>
+    out: Optional[str] = None  # .mp4 or .gif; None: outputs/play/<checkpoint name>.<mp4|gif>
     duration_s: float = 10.0  # simulated time
     command: List[float] = field(default_factory=lambda: [0.5, 0.0, 0.0])  # v*_x, v*_y [m/s], w*_z [rad/s]
     fps: int = 25  # video frames per simulated second (<= the 50 Hz policy rate)
@@ -166,7 +166,11 @@ def render_model(model_cfg, width: int, height: int):
 
 
 def rollout_frames(pol, cfg) -> list:
-    """RGB frames (H, W, 3) uint8 of one robot acting on ``cfg.command`` for ``cfg.duration_s``."""
+    """RGB frames (H, W, 3) uint8 of one robot acting on ``cfg.command`` for ``cfg.duration_s``.
+
+    Software rendering takes a while (minutes for 10 s at 480 x 360 on a CPU), so the progress is
+    printed, flushed, at every tenth of the run.
+    """
     import mujoco
     import numpy as np
     from omegaconf import OmegaConf
@@ -191,6 +195,9 @@ def rollout_frames(pol, cfg) -> list:
     steps = int(round(cfg.duration_s / base.control_dt))
     command = np.asarray(cfg.command, dtype=np.float64).reshape(1, 3)
     frames = []
+    report_every = max(1, steps // 10)
+    print(f"play: rendering {cfg.duration_s:g} s ({steps} policy steps) at {cfg.fps:g} frames/s, "
+          f"{cfg.width} x {cfg.height}", flush=True)
     with mujoco.Renderer(vis, int(cfg.height), int(cfg.width)) as renderer:
         td = env.reset()
         for k in range(steps):
@@ -202,6 +209,8 @@ def rollout_frames(pol, cfg) -> list:
                 renderer.update_scene(data, cam)
                 frames.append(renderer.render().copy())
             td = step_mdp(td)
+            if (k + 1) % report_every == 0:
+                print(f"play: {k + 1}/{steps} steps, {len(frames)} frames", flush=True)
     return frames
 
 
@@ -246,10 +255,10 @@ def write_video(frames: list, path: Path, fps: float) -> Path:
 
 
 def default_out(checkpoint: Path) -> Path:
-    """``results/play/<name>.mp4`` (or ``.gif`` without an MP4 writer), named as the eval folder."""
+    """``outputs/play/<name>.mp4`` (or ``.gif`` without an MP4 writer, ignored by git), named as the eval folder."""
     name = f"{checkpoint.parent.name}__{checkpoint.stem}" if checkpoint.stem.startswith("checkpoint") \
         else checkpoint.stem
-    return Path("results") / "play" / f"{name}.{'mp4' if has_mp4_writer() else 'gif'}"
+    return Path("outputs") / "play" / f"{name}.{'mp4' if has_mp4_writer() else 'gif'}"
 
 
 def play(cfg) -> Path:

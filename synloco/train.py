@@ -190,6 +190,29 @@ def command_slope(command: torch.Tensor, response: torch.Tensor) -> float:
     return float((c * (r - r.mean())).sum()) / var if var > 0 else float("nan")
 
 
+def progress_fields(metrics: dict, frames_per_s: float) -> dict[str, str]:
+    """The progress bar's fields, from one iteration's ``metrics``; ``-`` where there is no value yet.
+
+    - ``ret``: mean return of the episodes that ended in this iteration (``train/episode_return``);
+    - ``len``: their mean length in policy steps, 1000 being the full 20 s (``train/episode_length``);
+    - ``track``: the linear-velocity tracking term per step, 1 for perfect tracking
+      (``reward/tracking_lin_vel``);
+    - ``resp``: the command response, the slope of v_x on v*_x over the batch: 1 follows the
+      command, 0 ignores it (``train/vx_command_slope``);
+    - ``fps``: env frames per second over collection and update.
+
+    ``ret`` and ``len`` stay ``-`` until the first episodes end (the first 20 s of simulated time
+    without a fall), ``resp`` while the command does not vary.
+    """
+    def fmt(key: str, digits: int) -> str:
+        value = metrics.get(key)
+        return "-" if value is None or not math.isfinite(value) else f"{value:.{digits}f}"
+
+    return {"ret": fmt("train/episode_return", 2), "len": fmt("train/episode_length", 0),
+            "track": fmt("reward/tracking_lin_vel", 2), "resp": fmt("train/vx_command_slope", 2),
+            "fps": f"{frames_per_s:.0f}"}
+
+
 def run_name(cfg: DictConfig) -> str:
     """``task__experiment__seed__time`` (STYLE.md point 12)."""
     return f"go1__{cfg.name}__{cfg.seed}__{time.strftime('%Y%m%d-%H%M%S')}"
@@ -268,7 +291,9 @@ def train(cfg: DictConfig) -> dict:
     remaining = algo.iterations - start_iter
     if remaining <= 0:
         raise CheckpointError(f"checkpoint {cfg.resume} is at iteration {start_iter}; "
-                              f"algo.iterations={algo.iterations} leaves nothing to train")
+                              f"algo.iterations={algo.iterations} leaves nothing to train: algo.iterations is "
+                              f"the total to reach, counted from iteration 0, so set it above {start_iter}, "
+                              f"e.g. algo.iterations={start_iter + 1000} for 1000 more")
     collector = Collector(env, policy, frames_per_batch=frames_per_batch,
                           total_frames=remaining * frames_per_batch, split_trajs=False)
     if ckpt is not None:  # continue the interrupted trajectories exactly
@@ -334,11 +359,7 @@ def train(cfg: DictConfig) -> dict:
         if it % cfg.logger.log_every == 0:
             logger.log_metrics(metrics, step=frames)
         _write_jsonl(run_dir / "metrics.jsonl", metrics)
-        progress.set_postfix(ret=f"{metrics.get('train/episode_return', float('nan')):.2f}",
-                             len=f"{metrics.get('train/episode_length', float('nan')):.0f}",
-                             track=f"{metrics.get('reward/tracking_lin_vel', float('nan')):.2f}",
-                             resp=f"{metrics.get('train/vx_command_slope', float('nan')):.2f}",
-                             fps=f"{frames_per_batch / (t_collect + t_update):.0f}")
+        progress.set_postfix(progress_fields(metrics, frames_per_batch / (t_collect + t_update)))
         progress.update(1)
         periodic = cfg.checkpoint_every and it % cfg.checkpoint_every == 0
         if periodic or it == algo.iterations or stop.requested:
@@ -363,9 +384,18 @@ def train(cfg: DictConfig) -> dict:
 # small helpers
 # ---------------------------------------------------------------------------
 def _hydra_run_dir() -> str | None:
-    from hydra.core.hydra_config import HydraConfig
+    """Hydra's job folder in a multirun sweep (``hydra.sweep.subdir`` under ``multirun/<time>/``), else None.
 
-    return HydraConfig.get().runtime.output_dir if HydraConfig.initialized() else None
+    A single run's folder is ``run_dir`` or ``runs/<run name>``; Hydra's own run folder is the
+    working directory (``conf/config.yaml``), so Hydra leaves nothing of its own beside it.
+    """
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    if not HydraConfig.initialized():
+        return None
+    hydra_cfg = HydraConfig.get()
+    return hydra_cfg.runtime.output_dir if hydra_cfg.mode == RunMode.MULTIRUN else None
 
 
 def _progress(cfg, start, total):

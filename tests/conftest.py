@@ -11,6 +11,13 @@ REPO = Path(__file__).resolve().parents[1]
 DATA = Path(os.environ.get("SYNLOCO_DATA", REPO.parent / "shared" / "data"))
 
 
+@pytest.fixture(autouse=True)
+def _outputs_in_a_temporary_folder(tmp_path, monkeypatch):
+    """Every test runs in its own temporary folder, so a run, evaluation or render that names no output
+    folder writes its ``runs/`` or ``outputs/`` there and leaves nothing in the repository."""
+    monkeypatch.chdir(tmp_path)
+
+
 @pytest.fixture(scope="session")
 def data_dir() -> Path:
     """``../shared/data`` (or ``$SYNLOCO_DATA``); tests that need it skip without it."""

@@ -162,6 +162,22 @@ def rotation(pitch, roll):
     return ry @ rx
 
 
+def test_heading_change_integrates_the_yaw_rate_until_the_fall():
+    dt = 0.02
+    rate = np.zeros((100, 3))
+    rate[:, 0] = 0.5  # turning at 0.5 rad/s for 2 s
+    rate[:, 1] = -0.1  # drifting right
+    rate[:, 2] = 1.0  # turning, but fallen after 10 samples
+    valid = np.ones((100, 3), bool)
+    valid[10:, 2] = False
+    np.testing.assert_allclose(m.heading_change(rate, dt, valid), [1.0, -0.2, 0.2])
+    np.testing.assert_allclose(m.heading_change(rate, dt)[2], 2.0)
+    with pytest.raises(ValueError, match="shape"):
+        m.heading_change(rate[:, 0], dt)
+    with pytest.raises(ValueError, match="valid"):
+        m.heading_change(rate, dt, valid[:5])
+
+
 def test_pitch_roll_from_known_rotation():
     pitch, roll = np.radians(5.0), np.radians(-3.0)
     g_body = rotation(pitch, roll).T @ np.array([0.0, 0.0, -1.0])

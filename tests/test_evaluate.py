@@ -161,7 +161,28 @@ def test_joystick_commands_stay_in_the_paper_ranges():
     assert c[:, 2].min() == pytest.approx(-1.0, abs=1e-3) and c[:, 2].max() == pytest.approx(1.0, abs=1e-3)
 
 
-def test_a_single_push_run_reports_falls_by_push_size(checkpoint, tmp_path):
+def test_user_outputs_default_to_the_ignored_outputs_folder():
+    assert E.default_out_dir(Path("runs/r1/checkpoint_last.pt")) == Path("outputs/eval/r1__checkpoint_last")
+    assert E.default_out_dir(Path("synloco/assets/policy_synloco.pt")) == Path("outputs/eval/policy_synloco")
+    assert "outputs/" in (REPO / ".gitignore").read_text().split()  # ignored by git
+
+
+def test_a_new_evaluation_removes_the_files_of_the_one_before(tmp_path):
+    """A rerun with fewer protocols must not leave the earlier run's plots beside its report; files the
+    evaluation did not write stay, and a folder that never held an evaluation is left alone."""
+    written = ["eval_config.yaml", "report.md", "metrics.json", "trunk_states.md", "trunk_states.csv",
+               "velocity_tracking.png", "foot_xz_0.25.png", "contact_pattern_0.5.png", "foot_path_3d_RL_0.5.png",
+               "joystick.png"]
+    kept = ["notes.md", "play.gif", "figure.png"]
+    for name in written + kept:
+        (tmp_path / name).write_text("x")
+    assert sorted(p.name for p in E.clear_previous(tmp_path)) == sorted(written)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(kept)
+    (tmp_path / "foot_xz_1.png").write_text("x")  # no eval_config.yaml: not an evaluation's folder
+    assert E.clear_previous(tmp_path) == [] and (tmp_path / "foot_xz_1.png").is_file()
+
+
+def test_a_single_push_run_reports_falls_by_push_size(checkpoint, tmp_path, capsys):
     """Where every robot is pushed once (the training_pushes scenario), the report breaks falls down by
     the push's size, from the task's own record of each push."""
     d = E.durations(eval_cfg())
@@ -179,7 +200,15 @@ def test_a_single_push_run_reports_falls_by_push_size(checkpoint, tmp_path):
     falls = sum(b["robots"] * b["fall_rate"] for b in bins if b["robots"])
     assert falls == pytest.approx(6 * (1.0 - m["pushes"]["survival_rate"]))
     assert "falls_by_push" not in m["nominal"]  # no push there
-    assert "push size" in (tmp_path / "report.md").read_text()
+    report = (tmp_path / "report.md").read_text()
+    assert "push size" in report
+    # what each scenario achieved, not survival alone: speed, its fraction of the command, heading change
+    for res in m.values():
+        assert res["speed_ratio"] == pytest.approx(res["mean_velocity"] / res["vx_command"])
+        assert 0.0 <= res["heading_change_deg"] <= res["heading_change_max_deg"]
+    assert "v_x / v*_x" in report and "heading change (deg)" in report
+    out = capsys.readouterr().out  # one line per protocol as it finishes, with every scenario's values
+    assert "[1/1] robustness" in out and "pushes: survival" in out and "heading change" in out
 
 
 def test_shipped_policy_trots_and_follows_forward_commands():

@@ -44,6 +44,7 @@ def test_renders_a_few_frames_to_gif(checkpoint, gl_backend, tmp_path):
                           cwd=REPO, env=env, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert f"MUJOCO_GL={gl_backend}" in proc.stdout
+    assert "play: rendering" in proc.stdout and "play: 5/5 steps, 3 frames" in proc.stdout  # progress shown
     with Image.open(out) as gif:
         assert gif.n_frames == 3 and gif.size == (64, 48)  # 5 policy steps, a frame every second one
         frames = []
@@ -51,6 +52,11 @@ def test_renders_a_few_frames_to_gif(checkpoint, gl_backend, tmp_path):
             gif.seek(i)
             frames.append(np.asarray(gif.convert("RGB"), dtype=np.float64))
     assert max(f.std() for f in frames) > 5.0  # an image, not a blank buffer
+
+
+def test_default_video_goes_to_the_ignored_outputs_folder():
+    out = play.default_out(Path("runs/r1/checkpoint_last.pt"))
+    assert out.parent == Path("outputs/play") and out.stem == "r1__checkpoint_last"
 
 
 def test_unknown_backend_is_reported_not_tried():

@@ -398,3 +398,20 @@ def test_swing_contact_takes_its_thresholds_from_the_planner():
     torch.testing.assert_close(term.swing_z, torch.tensor(planner.network.swing_heights()))
     with pytest.raises(ValueError, match="'swing_contact' needs the planner"):
         T.make_env(_cfg("+experiment=ablation_no_cpg", "+reward.terms.swing_contact=-0.5"), None, num_envs=2)
+
+
+def test_progress_fields_show_a_dash_where_there_is_no_value_yet():
+    """Before the first episode ends there is no return or length: the bar shows "-", not nan."""
+    early = T.progress_fields({"reward/tracking_lin_vel": 0.183, "train/episode_return": float("nan")}, 3984.4)
+    assert early == {"ret": "-", "len": "-", "track": "0.18", "resp": "-", "fps": "3984"}
+    later = T.progress_fields({"train/episode_return": 12.345, "train/episode_length": 933.2,
+                               "reward/tracking_lin_vel": 0.8, "train/vx_command_slope": 0.92}, 100.0)
+    assert later == {"ret": "12.35", "len": "933", "track": "0.80", "resp": "0.92", "fps": "100"}
+
+
+def test_resuming_a_finished_run_says_which_value_to_set(tmp_path):
+    """algo.iterations is the total to reach: resuming a run at its last iteration names the value that
+    trains further instead of failing without a way out."""
+    T.train(_cfg(*TINY, f"run_dir={tmp_path / 'a'}"))
+    with pytest.raises(CheckpointError, match=r"set it above 2, e.g. algo.iterations=1002"):
+        T.train(_cfg(*TINY, f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}", f"run_dir={tmp_path / 'b'}"))

@@ -413,6 +413,27 @@ def tracking_stats(velocity, command) -> dict[str, float]:
     }
 
 
+def heading_change(yaw_rate, dt: float, valid=None) -> np.ndarray:
+    """(N,) heading change [rad] of each robot: its yaw rate integrated over time.
+
+    ``yaw_rate`` (T, N) [rad/s] is the trunk's angular velocity about its own z
+    axis (body frame), sampled every ``dt`` [s]; ``valid`` (T, N) bool keeps only
+    the samples that count (a robot's samples before its fall), None keeps all.
+    Under a straight-ahead command the result is the drift off the course. A
+    turn about the vertical reads cos(tilt) of its rate about the body z axis,
+    so a trunk tilted by 10 deg (a slope) under-reads it by 1.5 %.
+    """
+    w = np.asarray(yaw_rate, dtype=np.float64)
+    if w.ndim != 2:
+        raise ValueError(f"yaw_rate must have shape (T, N), got {w.shape}")
+    if valid is not None:
+        valid = np.asarray(valid, dtype=bool)
+        if valid.shape != w.shape:
+            raise ValueError(f"valid has shape {valid.shape}, yaw_rate {w.shape}")
+        w = np.where(valid, w, 0.0)
+    return w.sum(axis=0) * float(dt)
+
+
 def pitch_roll_from_gravity(projected_gravity) -> tuple[np.ndarray, np.ndarray]:
     """(pitch, roll) [rad] from the unit gravity vector in the body frame (..., 3).
 

@@ -4,7 +4,7 @@ SYNLOCO Sec. I: open-loop CPGs produce rhythmic gaits but cannot balance; the
 RL feedback controller is what makes them walk. This measures the baseline the
 residual policy starts from::
 
-    MUJOCO_GL=disable python -m synloco.eval.open_loop [--robots 16] [--seconds 20] [--out results/open_loop]
+    MUJOCO_GL=disable python -m synloco.eval.open_loop [--robots 16] [--seconds 20] [--out outputs/open_loop]
 
 Flat ground, no domain randomisation, no pushes, no noise; each robot starts
 from the planner's phase 0 with its own small spawn randomisation.
@@ -99,7 +99,7 @@ def main() -> None:
     p.add_argument("--robots", type=int, default=16)
     p.add_argument("--seconds", type=float, default=20.0)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", default="results/open_loop")
+    p.add_argument("--out", default="outputs/open_loop", help="folder (default outputs/open_loop, ignored by git)")
     args = p.parse_args()
     res = run_open_loop(load_default_planner(), args.robots, args.seconds, args.seed)
     out = Path(args.out)
