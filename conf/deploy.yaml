@@ -32,8 +32,10 @@ camera:                 # tracks the trunk
   elevation: -20.0      # deg, negative looks down
 torch_threads: 1
 
+# Hydra writes nothing of its own (no run folder, no log file): the outputs are out_dir's.
 hydra:
+  output_subdir: null
   run:
-    dir: outputs/deploy/hydra/${now:%Y%m%d-%H%M%S}
+    dir: .
   job:
     chdir: false

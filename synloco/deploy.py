@@ -106,6 +106,8 @@ class VideoRecorder:
         self.camera.trackbodyid = self.model.body("trunk").id
         c = cfg.camera
         self.camera.distance, self.camera.azimuth, self.camera.elevation = c.distance, c.azimuth, c.elevation
+        self.option = mujoco.MjvOption()
+        self.option.geomgroup[:] = 1  # every group: a user's MJCF may keep its collision geoms in group 3
         self.every = frame_every(control_dt, cfg.fps)
         self.fps = 1.0 / (control_dt * self.every)
         self.renderer = mujoco.Renderer(self.model, int(cfg.height), int(cfg.width))
@@ -117,7 +119,7 @@ class VideoRecorder:
         if k % self.every == 0:
             self.data.qpos[:] = data.qpos
             mujoco.mj_forward(self.model, self.data)
-            self.renderer.update_scene(self.data, self.camera)
+            self.renderer.update_scene(self.data, self.camera, scene_option=self.option)
             self.frames.append(self.renderer.render().copy())
 
     def write(self, path: Path) -> Path:
