@@ -8,7 +8,6 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
-import torch
 from torchrl.envs.utils import step_mdp
 
 from synloco import sim2sim as S
