@@ -1,6 +1,6 @@
 """Learning curves of several runs, grouped by experiment: the ablation plot and table.
 
-    python -m synloco.eval.ablation RUN_DIR [RUN_DIR ...] [--out results/ablation] [--budget FRAMES]
+    python -m synloco.eval.ablation RUN_DIR [RUN_DIR ...] [--out outputs/ablation] [--budget FRAMES]
 
 Each ``RUN_DIR`` is a training run (its ``config.yaml`` names the experiment,
 its ``metrics.jsonl`` holds one row per iteration). Runs of one experiment are
@@ -84,7 +84,7 @@ def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, windo
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("runs", nargs="+", type=Path)
-    p.add_argument("--out", type=Path, default=Path("results/ablation"))
+    p.add_argument("--out", type=Path, default=Path("outputs/ablation"), help="folder (default ignored by git)")
     p.add_argument("--budget", type=float, default=None, help="env steps to compare at")
     args = p.parse_args()
     summary = ablation(args.runs, args.out, args.budget)
