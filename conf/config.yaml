@@ -36,6 +36,6 @@ hydra:
     dir: .
   sweep:
     dir: multirun/${now:%Y%m%d-%H%M%S}
-    subdir: go1__${name}__${seed}
+    subdir: go1__${name}__${seed}__${hydra.job.num}  # the job number: one folder per job, whatever is swept
   job:
     chdir: false

@@ -5,7 +5,9 @@ A checkpoint (``.pt``, or gzip-compressed ``.pt.gz``) is a plain dict of tensors
 iteration and frame count, torch's RNG, the curriculum, the config (YAML), and
 the collector's carrier plus every robot's physics and task state, so a resumed
 run continues the interrupted trajectories exactly. Loading checks the format,
-the experiment and the network shapes, and says what differs.
+the experiment and the network shapes, and says what differs; networks load
+strictly and completely (:func:`load_networks`), and a checkpoint holding NaN or
+inf weights is neither read back nor written.
 """
 
 from __future__ import annotations
@@ -19,7 +21,10 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
+from synloco.guards import NonFiniteError, first_non_finite
+
 FORMAT = "synloco.train/1"
+TMP_SUFFIX = ".tmp"  # checkpoint_last.pt is written as checkpoint_last.pt.tmp, then renamed
 
 
 class CheckpointError(ValueError):
@@ -65,15 +70,34 @@ def save_checkpoint(path, cfg: DictConfig, env, loss_module, optim, lr: float, i
         "env_state": _to_torch(base.get_sim_state()),
         "carrier": collector._carrier.to_dict(),
     }
-    tmp = path.with_suffix(".tmp")
-    torch.save(state, tmp)
-    os.replace(tmp, path)
+    bad = first_non_finite(state["loss_module"])
+    if bad is not None:
+        raise NonFiniteError(f"not writing {str(path)!r}: network parameter {bad} holds NaN or inf")
+    tmp = path.with_name(path.name + TMP_SUFFIX)
+    try:
+        torch.save(state, tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path
+
+
+def remove_partial_writes(run_dir) -> list[Path]:
+    """Delete the ``*.tmp`` files a killed :func:`save_checkpoint` left in ``run_dir``; returns them."""
+    stale = sorted(Path(run_dir).glob(f"*{TMP_SUFFIX}"))
+    for p in stale:
+        p.unlink(missing_ok=True)
+    return stale
 
 
 def read_checkpoint(path) -> dict:
     """The raw checkpoint dict, or a ``CheckpointError`` saying why it can't be read."""
     path = Path(path)
+    if path.is_dir():
+        inside = sorted(p.name for p in path.glob("checkpoint*.pt*"))
+        hint = f"; it holds {inside}" if inside else ""
+        raise CheckpointError(f"checkpoint {str(path)!r} is a directory: pass a checkpoint file, e.g. "
+                              f"{str(path / 'checkpoint_last.pt')!r}{hint}")
     if not path.is_file():
         raise CheckpointError(f"checkpoint {str(path)!r} does not exist")
     try:
@@ -103,7 +127,45 @@ def load_checkpoint(path, cfg: DictConfig | None = None) -> dict:
             raise CheckpointError(f"checkpoint {str(path)!r} has {data['num_envs']} envs; the config asks for "
                                   f"algo.num_envs={cfg.algo.num_envs}")
         data["env_state"] = _to_numpy(data["env_state"])
+    bad = first_non_finite(data["optimizer"].get("state", {}))
+    if bad is not None:
+        raise CheckpointError(f"checkpoint {str(path)!r}: optimiser state {bad} holds NaN or inf (a diverged run); "
+                              "resume from an earlier checkpoint_*.pt")
     return data
+
+
+def load_networks(data: dict, loss_module, path="checkpoint") -> None:
+    """Every network tensor of ``data`` into ``loss_module``, or a ``CheckpointError`` saying why not.
+
+    Strict and complete: the checkpoint must hold exactly the parameters and buffers of the
+    policy built from its config (none missing, none extra, same shapes, all finite), and after
+    loading each one must equal the checkpoint's (torchrl's loss modules accept some renamed keys
+    silently, so the copy itself is checked).
+    """
+    own, src = loss_module.state_dict(), data["loss_module"]
+    missing, extra = sorted(set(own) - set(src)), sorted(set(src) - set(own))
+    if missing or extra:
+        raise CheckpointError(f"checkpoint {str(path)!r} does not hold this policy's networks: "
+                              f"missing {_few(missing)}, extra {_few(extra)} (saved by another version of the "
+                              "policy graph, or not a synloco.train checkpoint)")
+    check_compatible(data, loss_module)
+    bad = first_non_finite(src)
+    if bad is not None:
+        raise CheckpointError(f"checkpoint {str(path)!r}: network parameter {bad} holds NaN or inf (a diverged "
+                              "run); use an earlier checkpoint_*.pt")
+    loss_module.load_state_dict(src, strict=False)
+    loaded = loss_module.state_dict()
+    wrong = [k for k in own if not torch.equal(loaded[k].cpu(), src[k].cpu())]
+    if wrong:
+        raise CheckpointError(f"checkpoint {str(path)!r}: parameters {_few(wrong)} did not load into the policy")
+
+
+def _few(keys: list[str], n: int = 3) -> str:
+    """``keys`` for a message: the first ``n`` and how many more."""
+    if not keys:
+        return "none"
+    more = f" and {len(keys) - n} more" if len(keys) > n else ""
+    return f"{keys[:n]}{more}"
 
 
 def check_compatible(data: dict, loss_module) -> None:

@@ -15,6 +15,7 @@ from hydra.core.config_store import ConfigStore
 
 from synloco.envs.go1_model import ModelConfig
 from synloco.envs.task import TaskConfig
+from synloco.guards import check_train_config
 from synloco.modules.policy import PolicyConfig
 
 PLANNER_INITS = ("cloned", "default_pose")
@@ -115,7 +116,8 @@ def register_configs() -> None:
 
 
 def validate(cfg) -> None:
-    """Checks Hydra's schema cannot express: choices among strings."""
+    """Checks Hydra's schema cannot express: choices among strings, value ranges
+    (:func:`synloco.guards.check_train_config`), keys that exclude each other."""
     if cfg.planner.init not in PLANNER_INITS:
         raise ValueError(f"Unknown planner.init {cfg.planner.init!r}; valid choices: {list(PLANNER_INITS)}")
     if cfg.logger.mode not in ("online", "offline", "disabled"):
@@ -131,6 +133,7 @@ def validate(cfg) -> None:
     cap = cfg.algo.get("noise_std_max")
     if cap is not None and not cap > 0:
         raise ValueError(f"algo.noise_std_max must be > 0 or null, got {cap!r}")
+    check_train_config(cfg)
 
 
 def model_config(node) -> ModelConfig:

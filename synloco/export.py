@@ -19,6 +19,16 @@ The first call after construction or :meth:`DeployablePolicy.reset` is an
 episode start, as in the env: the planner restarts at its phase-0 state, the
 last action is zero and the filter starts at the measured joint positions.
 
+Faults: the module never returns a NaN or inf target. A robot whose readings
+hold a NaN or inf (or whose new target would not be finite, e.g. after an inf
+command) keeps its last finite target, and its state (planner phase, last
+action, filter) does not advance; ``module.fault`` (B,) is True for it after
+that call and ``module.fault_count`` (B,) counts such calls since the last
+reset. The next valid reading continues from the held state. At an episode
+start without finite joint positions the held target is the default standing
+pose. Inputs of the wrong size, or another number of robots than the module
+was exported for, raise an error naming the input.
+
     python -m synloco.export checkpoint=runs/.../checkpoint_last.pt out=policy.pt
 
 Then, without synloco: ``m = torch.jit.load("policy.pt"); targets = m(cmd, w, g, q, qd, c)``.
@@ -104,11 +114,32 @@ class DeployablePolicy(nn.Module):
         self.register_buffer("last_action", torch.zeros(batch_size, 12))
         self.register_buffer("filtered", torch.zeros(batch_size, 12))
         self.register_buffer("started", torch.zeros((), dtype=torch.bool))
+        self.register_buffer("fault", torch.zeros(batch_size, dtype=torch.bool))  # held at the last call
+        self.register_buffer("fault_count", torch.zeros(batch_size, dtype=torch.int64))  # held calls since reset
 
     @torch.jit.export
     def reset(self) -> None:
         """The next call is an episode start (planner phase 0, zero last action, filter = joints)."""
         self.started.fill_(False)
+        self.fault.fill_(False)
+        self.fault_count.zero_()
+
+    @torch.jit.export
+    def check_inputs(self, commands: torch.Tensor, ang_vel: torch.Tensor, gravity: torch.Tensor,
+                     joint_pos: torch.Tensor, joint_vel: torch.Tensor, foot_contact: torch.Tensor) -> None:
+        """Raise ``ValueError`` naming the first input that is not (B, n) for this module's B robots
+        (or (n,) each, for a module of one robot)."""
+        tensors = [commands, ang_vel, gravity, joint_pos, joint_vel, foot_contact]
+        names = ["commands", "ang_vel", "gravity", "joint_pos", "joint_vel", "foot_contact"]
+        sizes = [3, 3, 3, 12, 12, 4]
+        robots = self.cpg_state.shape[0]
+        single = commands.dim() == 1 and robots == 1
+        for i in range(len(tensors)):
+            expected = [sizes[i]] if single else [robots, sizes[i]]
+            if list(tensors[i].shape) != expected:
+                msg = "input {} has shape {}, expected {} (module exported for batch_size={})".format(
+                    names[i], list(tensors[i].shape), expected, robots)
+                raise ValueError(msg)
 
     @torch.jit.export
     def observation(self, commands: torch.Tensor, ang_vel: torch.Tensor, gravity: torch.Tensor,
@@ -122,16 +153,21 @@ class DeployablePolicy(nn.Module):
     def forward(self, commands: torch.Tensor, ang_vel: torch.Tensor, gravity: torch.Tensor,
                 joint_pos: torch.Tensor, joint_vel: torch.Tensor, foot_contact: torch.Tensor) -> torch.Tensor:
         """Filtered PD targets (B, 12) or (12,) [rad] for one 50 Hz step; advances the state."""
+        self.check_inputs(commands, ang_vel, gravity, joint_pos, joint_vel, foot_contact)
         single = commands.dim() == 1
         if single:
             commands, ang_vel, gravity = commands.unsqueeze(0), ang_vel.unsqueeze(0), gravity.unsqueeze(0)
             joint_pos, joint_vel = joint_pos.unsqueeze(0), joint_vel.unsqueeze(0)
             foot_contact = foot_contact.unsqueeze(0)
+        valid = torch.ones_like(self.fault)
+        for reading in [commands, ang_vel, gravity, joint_pos, joint_vel, foot_contact]:
+            valid = valid & torch.isfinite(reading).all(-1)
         obs = self.observation(commands, ang_vel, gravity, joint_pos, joint_vel, foot_contact)
         if not bool(self.started):  # episode start, as Go1Task.reset and the planner's is_init
             self.cpg_state.copy_(self.planner.init_state.expand_as(self.cpg_state))
             self.last_action.zero_()
-            self.filtered.copy_(joint_pos)
+            known = torch.isfinite(joint_pos).all(-1, keepdim=True)
+            self.filtered.copy_(torch.where(known, joint_pos, self.default_q.expand_as(joint_pos)))
             self.started.fill_(True)
         o = self.cpg_state.clone()
         q_cpg, o_next = self.planner(o)
@@ -141,9 +177,13 @@ class DeployablePolicy(nn.Module):
         action = self.actor(torch.cat(parts, -1)).clamp(-self.action_clip, self.action_clip)
         q_base = q_cpg if self.has_planner else self.default_q.expand_as(action)
         q = q_base + self.action_scale * action
-        self.filtered.copy_(self.filter_alpha * q + (1.0 - self.filter_alpha) * self.filtered)
-        self.last_action.copy_(action)
-        self.cpg_state.copy_(o_next)
+        filtered = self.filter_alpha * q + (1.0 - self.filter_alpha) * self.filtered
+        ok = (valid & torch.isfinite(filtered).all(-1)).unsqueeze(-1)  # else: hold (module docstring)
+        self.filtered.copy_(torch.where(ok, filtered, self.filtered))
+        self.last_action.copy_(torch.where(ok, action, self.last_action))
+        self.cpg_state.copy_(torch.where(ok, o_next, self.cpg_state))
+        self.fault.copy_(~ok.squeeze(-1))
+        self.fault_count.add_(self.fault.to(torch.int64))
         out = self.filtered.clone()
         return out.squeeze(0) if single else out
 
@@ -198,6 +238,7 @@ def metadata(pol, module: DeployablePolicy) -> dict:
         "control_dt_s": module.control_dt, "batch_size": int(module.cpg_state.shape[0]),
         "inputs": [{"name": n, "size": s, "unit": u} for n, s, u in INPUTS],
         "output": "filtered PD joint targets s_t [rad] (12), for Kp=75, Kd=1.5 joint PD",
+        "faults": "a robot with a NaN or inf reading keeps its last finite target; module.fault (B,) flags it",
         "legs": list(LEG_NAMES), "joints": list(JOINT_NAMES),
     }
 

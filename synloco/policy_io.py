@@ -21,7 +21,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 from torchrl.objectives import ClipPPOLoss
 
-from synloco.checkpoint import CheckpointError, check_compatible, read_checkpoint
+from synloco.checkpoint import CheckpointError, load_networks, read_checkpoint
 from synloco.config import policy_config
 from synloco.modules.planner import GaitPlanner
 from synloco.modules.policy import make_actor_critic
@@ -52,7 +52,11 @@ def resolve_checkpoint(path: str | Path | None) -> Path:
 
 
 def load_policy(path: str | Path | None = None) -> LoadedPolicy:
-    """The policy of a training checkpoint (weights_only load), ready to act."""
+    """The policy of a training checkpoint (weights_only load), ready to act.
+
+    Every network tensor must load (:func:`synloco.checkpoint.load_networks`): a checkpoint
+    with missing, extra, misshapen or non-finite weights raises ``CheckpointError``.
+    """
     from synloco import train as T
 
     path = resolve_checkpoint(path)
@@ -62,8 +66,7 @@ def load_policy(path: str | Path | None = None) -> LoadedPolicy:
     env = T.make_env(cfg, planner, num_envs=1)
     policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
     loss = ClipPPOLoss(actor, critic)
-    check_compatible(data, loss)
-    loss.load_state_dict(data["loss_module"], strict=False)
+    load_networks(data, loss, path)
     for m in (policy, actor, critic):
         m.eval()
     return LoadedPolicy(cfg, planner, policy, actor, critic, int(data["iteration"]), int(data["frames"]), path)

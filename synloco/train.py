@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 import os
 import signal
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,14 +28,16 @@ from torchrl.objectives import ClipPPOLoss
 from torchrl.objectives.value import GAE
 
 from synloco import keys as K
-from synloco.checkpoint import (CheckpointError, check_compatible, load_checkpoint, read_checkpoint,
+from synloco.checkpoint import (CheckpointError, load_checkpoint, load_networks, read_checkpoint,
                                save_checkpoint, warm_start)
 from synloco.config import model_config, policy_config, register_configs, task_config, validate
 from synloco.envs.batched import Go1Env
+from synloco.guards import check_update
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.planner import GaitPlanner, load_planner
 from synloco.modules.policy import GaussianHead, input_layout, make_actor_critic
 from synloco.rewards import RewardComposer, make_reward_transform
+from synloco.rundir import claim_run_dir, resumes_last, start_run_files
 
 
 # ---------------------------------------------------------------------------
@@ -129,10 +132,13 @@ class ImpulseCurriculum:
 class GracefulStop:
     """SIGINT / SIGTERM finish the current iteration, write ``checkpoint_last.pt`` and stop.
 
-    A second Ctrl-C interrupts at once (the last checkpoint is then the previous one).
+    The first signal says so at once. A second Ctrl-C stops at once (``KeyboardInterrupt``;
+    ``python -m synloco.train`` then exits with status 130 and no traceback): ``checkpoint``,
+    written before the first iteration and at every checkpointed one, resumes the run.
     """
 
-    def __init__(self):
+    def __init__(self, checkpoint: Path | str = "checkpoint_last.pt"):
+        self.checkpoint = checkpoint
         self.requested = False
         self._old = {}
         for sig in (signal.SIGINT, signal.SIGTERM):
@@ -143,8 +149,13 @@ class GracefulStop:
 
     def _handle(self, signum, frame):
         if self.requested and signum == signal.SIGINT:
+            self.restore()
+            print(f"\nsecond Ctrl-C: stopping now; resume={self.checkpoint} continues from its iteration",
+                  file=sys.stderr, flush=True)
             raise KeyboardInterrupt
         self.requested = True
+        print(f"\n{signal.Signals(signum).name}: finishing this iteration, then writing {self.checkpoint} and "
+              "stopping (Ctrl-C again stops at once)", file=sys.stderr, flush=True)
 
     def restore(self) -> None:
         for sig, handler in self._old.items():
@@ -260,6 +271,7 @@ def train(cfg: DictConfig) -> dict:
     torch.manual_seed(cfg.seed)
     algo = cfg.algo
     run_dir = Path(cfg.run_dir or _hydra_run_dir() or f"runs/{run_name(cfg)}")
+    claim_run_dir(run_dir, cfg.resume)
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     ckpt = load_checkpoint(cfg.resume, cfg) if cfg.resume else None
@@ -276,8 +288,7 @@ def train(cfg: DictConfig) -> dict:
     curriculum = ImpulseCurriculum(cfg.curriculum.start_interval_s, cfg.curriculum.start_max_vel)
     start_iter, frames = 0, 0
     if ckpt is not None:
-        check_compatible(ckpt, loss_module)
-        loss_module.load_state_dict(ckpt["loss_module"])
+        load_networks(ckpt, loss_module, cfg.resume)
         optim.load_state_dict(ckpt["optimizer"])
         lr, start_iter, frames = ckpt["lr"], ckpt["iteration"], ckpt["frames"]
         curriculum = ImpulseCurriculum(**ckpt["curriculum"])
@@ -301,13 +312,18 @@ def train(cfg: DictConfig) -> dict:
         collector._carrier.update(TensorDict(ckpt["carrier"], batch_size=env.batch_size))
         torch.set_rng_state(ckpt["torch_rng"])
     set_pushes(env.base_env.task, cfg, curriculum, resumed=ckpt is not None)
+    for note in start_run_files(run_dir, start_iter):
+        print(note)
 
     term_names = next(t for t in env.transform if isinstance(t, RewardComposer)).terms
     logger = _make_logger(cfg, run_dir)
     history: list[dict] = []
     progress = _progress(cfg, start_iter, algo.iterations)
     minibatch = frames_per_batch // algo.num_minibatches
-    stop = GracefulStop()
+    stop = GracefulStop(run_dir / "checkpoint_last.pt")
+    if not resumes_last(cfg.resume, run_dir):  # so that a run stopped at any moment leaves a checkpoint to resume
+        save_checkpoint(run_dir / "checkpoint_last.pt", cfg, env, loss_module, optim, lr, start_iter, frames,
+                        curriculum, collector)
     t_last = time.perf_counter()
     for it, data in enumerate(collector, start=start_iter + 1):
         t_collect = time.perf_counter() - t_last
@@ -341,6 +357,7 @@ def train(cfg: DictConfig) -> dict:
                 stats["kl"] += kl
                 n_updates += 1
         t_update = time.perf_counter() - t0
+        check_update(stats, loss_module, it)  # before anything of a diverged update is logged or saved
         collector.update_policy_weights_()
         frames += frames_per_batch
         # ---- curriculum, logging, checkpoint --------------------------------
@@ -442,7 +459,10 @@ def main() -> None:
         summary = train(cfg)
         print(f"run: {summary['run_dir']}  frames: {summary['frames']}  checkpoint: {summary['checkpoint']}")
 
-    _main()
+    try:
+        _main()
+    except KeyboardInterrupt:  # a second Ctrl-C: GracefulStop has said what resumes the run
+        sys.exit(130)
 
 
 if __name__ == "__main__":

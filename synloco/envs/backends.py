@@ -17,6 +17,9 @@ import numpy as np
 
 VEL = int(mujoco.mjtStage.mjSTAGE_VEL)
 NONE = int(mujoco.mjtStage.mjSTAGE_NONE)
+#: simulation time of an episode start [s]: MuJoCo's own reset of a blown-up robot sets the time to 0,
+#: so the task sees time go back (and flags the robot) even on an episode's first step
+EPISODE_START_TIME = 1.0
 
 
 class BatchBackend:
@@ -43,9 +46,10 @@ class BatchBackend:
             self.batch.forward(ids=ids, stage=VEL)
 
     def reset(self, ids: np.ndarray) -> None:
-        """Robots ``ids`` back to the model's "home" keyframe (state only)."""
+        """Robots ``ids`` back to the model's "home" keyframe (state only), at :data:`EPISODE_START_TIME`."""
         if len(ids):
             self.batch.reset(ids=ids, keyframe=0, stage=NONE)
+            self._time[ids] = EPISODE_START_TIME
 
     def set_mass_friction(self, ids: np.ndarray, body: int, mass: np.ndarray,
                           geoms: np.ndarray, friction: np.ndarray) -> None:

@@ -23,6 +23,7 @@ from synloco import keys as K
 from synloco.envs.backends import BatchBackend
 from synloco.envs.go1_model import ModelConfig, build_scene
 from synloco.envs.task import OBS_DIM, Go1Task, TaskConfig
+from synloco.guards import require_finite
 
 #: every key the env writes besides the observation: (shape per robot, dtype)
 FEATURE_SPECS: dict[str, tuple[tuple[int, ...], torch.dtype]] = {
@@ -97,6 +98,8 @@ class Go1Env(EnvBase):
     and every key of :mod:`synloco.keys`. The env's own ``"reward"`` is zero: reward
     terms are transforms (:mod:`synloco.rewards`). A robot whose physics blows up is
     terminated with ``"physics_unstable"`` set, and :attr:`num_unstable` counts them.
+    A NaN or inf ``"action"``, ``"q_cpg"`` or :meth:`set_commands` command raises
+    :class:`synloco.guards.NonFiniteError` naming the input and the robots.
     """
 
     def __init__(self, num_envs: int = 16, model: ModelConfig | None = None,
@@ -137,6 +140,7 @@ class Go1Env(EnvBase):
         them. Set ``task.command_resample_s`` large to stop the task resampling.
         """
         cmd = np.asarray(commands, dtype=np.float64).reshape(self.batch_size[0], 3)
+        require_finite("commands", cmd)
         task = self.task
         task.commands[:] = cmd
         task.features[K.COMMANDS] = cmd.copy()

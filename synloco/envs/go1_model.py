@@ -71,6 +71,7 @@ CONTACT_PRESETS = {
     "fast": dict(cone=mujoco.mjtCone.mjCONE_PYRAMIDAL, impratio=1.0, foot_condim=3),
 }
 GROUND_TYPES = ("flat", "slope", "soft")
+MAX_SLOPE_DEG = 45.0  # |slope_deg| beyond this is not a ground a quadruped can stand on
 
 
 @dataclasses.dataclass
@@ -108,10 +109,14 @@ class ModelConfig:
         _check_choice("ground type", self.ground, GROUND_TYPES)
         if not (self.timestep > 0 and math.isfinite(self.timestep)):
             raise ValueError(f"timestep must be a positive number of seconds, got {self.timestep!r}")
-        if self.foot_friction <= 0:
-            raise ValueError(f"foot_friction must be > 0, got {self.foot_friction!r}")
-        if 5.204 + self.added_trunk_mass <= 0:
-            raise ValueError(f"added_trunk_mass {self.added_trunk_mass!r} leaves a non-positive trunk mass")
+        from synloco.guards import POSITIVE, Range
+
+        Range(-MAX_SLOPE_DEG, MAX_SLOPE_DEG).check("slope_deg", self.slope_deg)
+        POSITIVE.check("foot_friction", self.foot_friction)
+        POSITIVE.check("kp", self.kp)
+        Range(0, None).check("kd", self.kd)
+        Range(-TRUNK_INERTIAL["mass"], None, low_open=True).check("added_trunk_mass (trunk mass must stay > 0 kg)",
+                                                                 self.added_trunk_mass)
 
 
 def _check_choice(what: str, value: str, valid) -> None:

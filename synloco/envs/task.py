@@ -25,6 +25,7 @@ import numpy as np
 
 from synloco import keys as K
 from synloco.envs.go1_model import DEFAULT_JOINT_POS, ModelConfig, sensor_layout, terrain_height
+from synloco.guards import NON_NEGATIVE, POSITIVE, Range, require_finite
 from synloco.modules.kinematics import foot_positions, leg_odometry
 
 TERMINATION_CONTACTS = ("trunk", "non_foot")
@@ -81,8 +82,16 @@ class TaskConfig:
             raise ValueError(f"push_jitter_s must be >= 0 s, got {self.push_jitter_s!r}")
         for name in ("vx_range", "vy_range", "wz_range", "trunk_mass_range", "friction_range"):
             lo, hi = getattr(self, name)
-            if lo > hi:
-                raise ValueError(f"{name} must be (low, high) with low <= high, got {(lo, hi)}")
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+                raise ValueError(f"{name} must be (low, high) with finite low <= high, got {(lo, hi)}")
+        if not self.friction_range[0] > 0:
+            raise ValueError(f"friction_range={tuple(self.friction_range)} is outside its valid range: "
+                             "0 < low <= high (foot friction coefficients)")
+        for name in ("episode_length_s", "action_scale", "command_resample_s", "max_abs_qvel"):
+            POSITIVE.check(name, getattr(self, name))
+        Range(0, 1, low_open=True).check("filter_alpha", self.filter_alpha)
+        for name in ("push_interval_s", "push_max_vel", "spawn_height", "spawn_joint_noise"):
+            NON_NEGATIVE.check(name, getattr(self, name))
 
 
 OBS_DIM = 3 + 3 + 3 + 12 + 12 + 4 + 12  # = 49 (docs/paper_readings.md Sec. 4, planner signal excluded)
@@ -218,9 +227,13 @@ class Go1Task:
     def apply_action(self, action: np.ndarray, q_base: np.ndarray | None = None) -> None:
         """Residual hook and low-pass filter; writes the PD targets (docs/paper_readings.md Sec. 1)."""
         action = np.asarray(action, dtype=np.float64).reshape(self.n, 12)
+        require_finite("action", action)
+        if q_base is not None:
+            q_base = np.asarray(q_base, dtype=np.float64).reshape(self.n, 12)
+            require_finite("q_cpg (the planner's baseline joint positions)", q_base)
         self.prev_action[:] = self.last_action
         self.last_action[:] = action
-        self.q_base[:] = self.default_q if q_base is None else np.asarray(q_base).reshape(self.n, 12)
+        self.q_base[:] = self.default_q if q_base is None else q_base
         self.q_target[:] = self.q_base + self.cfg.action_scale * action
         a = self.cfg.filter_alpha
         self.filtered[:] = a * self.q_target + (1.0 - a) * self.filtered

@@ -14,7 +14,8 @@ from __future__ import annotations
 
 import argparse
 import json
-from collections import defaultdict
+import warnings
+from collections import Counter, defaultdict
 from pathlib import Path
 
 import numpy as np
@@ -36,9 +37,24 @@ def read_run(run_dir: Path) -> tuple[str, dict[str, np.ndarray]]:
     rows = [json.loads(line) for line in (run_dir / "metrics.jsonl").read_text().splitlines() if line]
     if not rows:
         raise ValueError(f"{run_dir}/metrics.jsonl has no rows")
+    rows = last_row_per_iteration(rows, run_dir)
     keys = {"train/frames", *CURVES}
     series = {k: np.array([np.nan if r.get(k) is None else r[k] for r in rows], float) for k in keys}
     return cfg["name"], series
+
+
+def last_row_per_iteration(rows: list[dict], run_dir: Path) -> list[dict]:
+    """Rows in iteration order, one per iteration: the last logged, with a warning when any repeat.
+
+    A run resumed from an earlier checkpoint into the same folder by a version that appended
+    logs the iterations it redid twice; the later rows are the ones the run's networks went on from.
+    """
+    by_iteration = {r["train/iteration"]: r for r in rows}
+    repeated = sorted(k for k, n in Counter(r["train/iteration"] for r in rows).items() if n > 1)
+    if repeated:
+        warnings.warn(f"{run_dir}/metrics.jsonl logs iterations {repeated[:5]}{' ...' if len(repeated) > 5 else ''} "
+                      "more than once (a resume into the same folder); using the last row of each", stacklevel=2)
+    return [by_iteration[k] for k in sorted(by_iteration)]
 
 
 def _fill(v: np.ndarray) -> np.ndarray:

@@ -11,6 +11,7 @@ wraps the loaded network in the TensorDict shell.
 
 from __future__ import annotations
 
+import pickle
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -42,11 +43,7 @@ def load_network(path: str | Path | None = None, cpg: CPGConfig | Mapping[str, A
     the planner plays the same joint pattern per phase, at the new frequency.
     """
     path = Path(path) if path is not None else DEFAULT_WEIGHTS
-    if not path.is_file():
-        raise FileNotFoundError(f"planner weights {path} do not exist (run `python -m synloco.bc`)")
-    data = torch.load(path, map_location="cpu", weights_only=True)
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise ValueError(f"{path} is not a planner file of format {FORMAT!r}")
+    data = _read(path)
     saved = CPGConfig.from_mapping(data["cpg"])
     if cpg is not None and not isinstance(cpg, CPGConfig):
         cpg = CPGConfig.from_mapping(cpg)
@@ -68,5 +65,23 @@ def load_network(path: str | Path | None = None, cpg: CPGConfig | Mapping[str, A
 
 def load_meta(path: str | Path | None = None) -> dict[str, Any]:
     """The fit report saved with the weights."""
-    path = Path(path) if path is not None else DEFAULT_WEIGHTS
-    return torch.load(path, map_location="cpu", weights_only=True)["meta"]
+    return _read(Path(path) if path is not None else DEFAULT_WEIGHTS)["meta"]
+
+
+def _read(path: Path) -> dict[str, Any]:
+    """The planner file's dict (``weights_only`` load), or an error naming ``path`` and why it is unusable."""
+    if not path.is_file():
+        what = "is a directory, not a planner file" if path.is_dir() else "do not exist"
+        raise FileNotFoundError(f"planner weights {path} {what} (planner.weights; `python -m synloco.bc` "
+                                "writes one)")
+    try:
+        data = torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as e:
+        raise ValueError(f"planner weights {path} hold Python objects besides tensors and numbers; an unsafe "
+                         "pickle is never loaded") from e
+    except Exception as e:  # empty or truncated file, not a torch file
+        raise ValueError(f"planner weights {path} are corrupt or not a planner file of format {FORMAT!r} "
+                         f"({type(e).__name__}{': ' + str(e).splitlines()[0] if str(e) else ''})") from e
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise ValueError(f"planner weights {path} are not a planner file of format {FORMAT!r}")
+    return data

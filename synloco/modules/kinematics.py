@@ -97,6 +97,35 @@ def leg_odometry(q, qd, ang_vel, contact):
     return (per_foot * m).sum(-2) / xp.clip(m.sum(-2), 1.0, None)
 
 
+def _cos_calf(x: torch.Tensor, z: torch.Tensor) -> torch.Tensor:
+    """cos(calf) that puts the foot at (x, z) of the abducted leg plane (|.| > 1: out of reach)."""
+    return (x**2 + z**2 - THIGH_LENGTH**2 - CALF_LENGTH**2) / (2 * THIGH_LENGTH * CALF_LENGTH)
+
+
+def unreachable(feet: torch.Tensor, item: str = "sample") -> str | None:
+    """Why the first unreachable foot of ``feet`` (..., 4, 3) cannot be reached, or None if all can.
+
+    The message names the ``item`` (the flattened index over the leading dims) and the leg.
+    """
+    if feet.shape[-2:] != (4, 3):
+        raise ValueError(f"expected feet of shape (..., 4, 3), got {tuple(feet.shape)}")
+    v = (feet - hip_positions(feet.dtype, feet.device)).reshape(-1, 4, 3)
+    radial = (v[..., 1] ** 2 + v[..., 2] ** 2).sqrt()  # distance from the hip's x axis [m]
+    inside = ~(radial > THIGH_Y)  # also NaN
+    if inside.any():
+        i, leg = (int(k) for k in torch.nonzero(inside)[0])
+        return (f"{item} {i}, leg {LEGS[leg]}: foot out of the leg's reach, {float(radial[i, leg]):.3f} m from "
+                f"the hip's axis, inside the {THIGH_Y} m lateral offset of the thigh joint")
+    z = -(radial**2 - THIGH_Y**2).sqrt()
+    reach = (v[..., 0] ** 2 + z**2).sqrt()  # thigh joint -> foot in the leg plane [m]
+    beyond = _cos_calf(v[..., 0], z).abs() > 1
+    if beyond.any():
+        i, leg = (int(k) for k in torch.nonzero(beyond)[0])
+        return (f"{item} {i}, leg {LEGS[leg]}: foot out of the leg's reach, {float(reach[i, leg]):.3f} m from the "
+                f"thigh joint (the leg spans {abs(THIGH_LENGTH - CALF_LENGTH):g} to {THIGH_LENGTH + CALF_LENGTH:g} m)")
+    return None
+
+
 def inverse_kinematics(feet: torch.Tensor) -> torch.Tensor:
     """Analytic inverse of ``foot_positions``: feet (..., 4, 3) -> joints (..., 12) [rad].
 
@@ -104,22 +133,16 @@ def inverse_kinematics(feet: torch.Tensor) -> torch.Tensor:
     plane and the knee bent backwards (calf < 0), as the Go1 stands. Raises ``ValueError`` for
     unreachable positions.
     """
-    if feet.shape[-2:] != (4, 3):
-        raise ValueError(f"expected feet of shape (..., 4, 3), got {tuple(feet.shape)}")
+    problem = unreachable(feet)
+    if problem is not None:
+        raise ValueError(problem)
     v = feet - hip_positions(feet.dtype, feet.device)
     d = _lateral(feet)
-    plane_sq = v[..., 1] ** 2 + v[..., 2] ** 2 - d**2
-    if (plane_sq <= 0).any():
-        raise ValueError("foot inside the hip's lateral offset cylinder: unreachable")
-    z = -torch.sqrt(plane_sq)  # foot height in the abducted leg plane
+    z = -torch.sqrt(v[..., 1] ** 2 + v[..., 2] ** 2 - d**2)  # foot height in the abducted leg plane
     hip = torch.atan2(v[..., 2], v[..., 1]) - torch.atan2(z, d)
     hip = torch.remainder(hip + torch.pi, 2 * torch.pi) - torch.pi
     x = v[..., 0]
-    cos_calf = (x**2 + z**2 - THIGH_LENGTH**2 - CALF_LENGTH**2) / (2 * THIGH_LENGTH * CALF_LENGTH)
-    if (cos_calf.abs() > 1).any():
-        worst = float(cos_calf.abs().max())
-        raise ValueError(f"foot out of the leg's reach (|cos(calf)| up to {worst:.4f} > 1)")
-    calf = -torch.acos(cos_calf)
+    calf = -torch.acos(_cos_calf(x, z))
     thigh = torch.atan2(-x, -z) - torch.atan2(CALF_LENGTH * torch.sin(calf), THIGH_LENGTH + CALF_LENGTH * torch.cos(calf))
     return torch.stack((hip, thigh, calf), dim=-1).flatten(-2)
 

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import torch
 
-from synloco.motion.clip import MotionClip, load_clip
+from synloco.modules.kinematics import unreachable
+from synloco.motion.clip import MotionClip, MotionClipError, load_clip
 from synloco.motion.periodic import FourierSeries
 from synloco.motion.retarget import RetargetConfig, go1_feet
 
@@ -46,6 +47,10 @@ def make_demonstration(
     if clip.loop_mode != "Wrap":
         raise ValueError(f"motion clip {clip.path}: LoopMode is {clip.loop_mode!r}; a gait cycle needs 'Wrap'")
     feet = go1_feet(clip.joints, retarget)
+    problem = unreachable(feet, item="frame")
+    if problem is not None:
+        raise MotionClipError(clip.path, f"retargeted to the Go1 ({retarget}), {problem}; check the clip's "
+                                         "joint angles, or the retarget's leg_scale and foot_raise")
     phases = clip.phases()
     return FootDemonstration(clip, phases, feet, FourierSeries.fit(phases, feet, harmonics))
 
