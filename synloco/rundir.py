@@ -35,16 +35,25 @@ def resumes_last(resume: str | None, run_dir: Path) -> bool:
 
 
 def trim_metrics(path: Path, iteration: int) -> int:
-    """Drop the rows of ``path`` after ``iteration`` (they are redone), atomically; returns how many."""
+    """Drop the rows of ``path`` after ``iteration`` (they are redone) and any cut-short line, atomically;
+    returns how many."""
     if not path.is_file():
         return 0
     lines = [line for line in path.read_text().splitlines() if line.strip()]
-    keep = [line for line in lines if json.loads(line).get("train/iteration", 0) <= iteration]
+    keep = [line for line in lines if _iteration(line) <= iteration]
     if len(keep) < len(lines):
         tmp = path.with_name(path.name + ".tmp")
         tmp.write_text("".join(line + "\n" for line in keep))
         os.replace(tmp, path)
     return len(lines) - len(keep)
+
+
+def _iteration(line: str) -> float:
+    """The row's ``train/iteration``; inf for a line cut short by a killed write (it is dropped)."""
+    try:
+        return json.loads(line).get("train/iteration", 0)
+    except json.JSONDecodeError:
+        return float("inf")
 
 
 def start_run_files(run_dir: Path, start_iteration: int) -> list[str]:

@@ -196,6 +196,11 @@ def test_messages_name_the_real_problem(tiny_policy, tmp_path):
         T.make_planner(_cfg(f"planner.weights={empty}"))
     with pytest.raises(ValueError, match=rf"planner weights {re.escape(str(unsafe))} hold Python objects"):
         T.make_planner(_cfg(f"planner.weights={unsafe}"))
+    planner = torch.load(REPO / "synloco" / "assets" / "planner_trot.pt", weights_only=True)
+    planner["state_dict"]["motor.weight"][0, 0] = float("nan")
+    torch.save(planner, tmp_path / "nan_planner.pt")
+    with pytest.raises(ValueError, match=r"nan_planner\.pt: motor\.weight holds NaN or inf"):
+        T.make_planner(_cfg(f"planner.weights={tmp_path / 'nan_planner.pt'}"))
     with pytest.raises(ValueError, match=re.escape("algo.iterations=0 is outside its valid range [1, inf)")):
         T.train(_cfg("algo.iterations=0", f"run_dir={tmp_path / 'zero'}"))
 
@@ -216,6 +221,8 @@ def test_an_unreachable_clip_names_its_frame_and_leg(data_dir, tmp_path):
 def test_resuming_into_the_same_run_dir_logs_each_iteration_once(tmp_path):
     T.train(_cfg("algo.iterations=2", "checkpoint_every=1", f"run_dir={tmp_path}"))
     (tmp_path / "checkpoint_last.pt.tmp").write_bytes(b"a write killed midway")
+    with open(tmp_path / "metrics.jsonl", "a") as f:
+        f.write('{"train/iteration": 3, "reward/tra')  # a row cut short by kill -9
     T.train(_cfg("algo.iterations=3", "checkpoint_every=1", f"run_dir={tmp_path}",
                  f"resume={tmp_path / 'checkpoint_000001.pt'}"))
     rows = [json.loads(line) for line in (tmp_path / "metrics.jsonl").read_text().splitlines()]

@@ -18,6 +18,7 @@ from typing import Any
 
 import torch
 
+from synloco.guards import first_non_finite
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.cpg_network import CPGNetwork
 
@@ -84,4 +85,7 @@ def _read(path: Path) -> dict[str, Any]:
                          f"({type(e).__name__}{': ' + str(e).splitlines()[0] if str(e) else ''})") from e
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ValueError(f"planner weights {path} are not a planner file of format {FORMAT!r}")
+    bad = first_non_finite(data.get("state_dict", {}))
+    if bad is not None:
+        raise ValueError(f"planner weights {path}: {bad} holds NaN or inf")
     return data
