@@ -142,7 +142,7 @@ def load_networks(data: dict, loss_module, path="checkpoint") -> None:
     loading each one must equal the checkpoint's (torchrl's loss modules accept some renamed keys
     silently, so the copy itself is checked).
     """
-    own, src = loss_module.state_dict(), data["loss_module"]
+    own, src = network_tensors(loss_module.state_dict()), network_tensors(data["loss_module"])
     missing, extra = sorted(set(own) - set(src)), sorted(set(src) - set(own))
     if missing or extra:
         raise CheckpointError(f"checkpoint {str(path)!r} does not hold this policy's networks: "
@@ -158,6 +158,12 @@ def load_networks(data: dict, loss_module, path="checkpoint") -> None:
     wrong = [k for k in own if not torch.equal(loaded[k].cpu(), src[k].cpu())]
     if wrong:
         raise CheckpointError(f"checkpoint {str(path)!r}: parameters {_few(wrong)} did not load into the policy")
+
+
+def network_tensors(state: dict) -> dict:
+    """The actor's and critic's tensors of a loss module's state dict, without the loss's own
+    coefficients (``clip_epsilon``, ``clip_value``, ...), which depend on ``algo`` and not on the policy."""
+    return {k: v for k, v in state.items() if k.split(".", 1)[0].endswith("_network_params")}
 
 
 def _few(keys: list[str], n: int = 3) -> str:

@@ -64,6 +64,13 @@ class PPOConfig:
     # (None: free, as rsl_rl). Training acts with the noise and deployment without it, so a large
     # std lets the mean drift from what the noiseless robot needs; a cap narrows that gap.
     noise_std_max: Optional[float] = None
+    # rsl_rl's loss details (train.make_loss, train.clip_gradients): "minibatch" normalises the
+    # advantages per mini-batch (torchrl's), "batch" over the whole batch (rsl_rl's), "none" not at all;
+    # value_clip bounds the value change per update in a clipped value loss (rsl_rl: clip_epsilon; None: off);
+    # grad_clip "joint" clips the norm over actor and critic together, "separate" each network (rsl_rl's)
+    advantage_norm: str = "minibatch"
+    value_clip: Optional[float] = None
+    grad_clip: str = "joint"
 
 
 @dataclass
@@ -133,6 +140,12 @@ def validate(cfg) -> None:
     cap = cfg.algo.get("noise_std_max")
     if cap is not None and not cap > 0:
         raise ValueError(f"algo.noise_std_max must be > 0 or null, got {cap!r}")
+    for key, choices in (("advantage_norm", ("batch", "minibatch", "none")), ("grad_clip", ("joint", "separate"))):
+        if cfg.algo.get(key, choices[0]) not in choices:
+            raise ValueError(f"Unknown algo.{key} {cfg.algo.get(key)!r}; valid choices: {list(choices)}")
+    clip = cfg.algo.get("value_clip")
+    if clip is not None and not clip > 0:
+        raise ValueError(f"algo.value_clip must be > 0 or null, got {clip!r}")
     check_train_config(cfg)
 
 

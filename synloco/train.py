@@ -102,12 +102,50 @@ def gaussian_kl(loc0, scale0, loc1, scale1) -> torch.Tensor:
 
 
 def adapt_lr(lr: float, kl: float, algo) -> float:
-    """rsl_rl's rule: lr / 1.5 when KL > 2 x desired, lr x 1.5 when KL < desired / 2."""
+    """rsl_rl's rule: lr / 1.5 when KL > 2 x desired, lr x 1.5 when 0 < KL < desired / 2.
+
+    A KL of exactly 0 (the first mini-batch of an iteration, before any step) leaves lr as it is.
+    """
     if kl > 2.0 * algo.desired_kl:
         return max(algo.lr_min, lr / 1.5)
-    if kl < 0.5 * algo.desired_kl:
+    if 0.0 < kl < 0.5 * algo.desired_kl:
         return min(algo.lr_max, lr * 1.5)
     return lr
+
+
+def normalize_advantage(data: TensorDict) -> None:
+    """Advantages to zero mean and unit std over the whole batch (rsl_rl's default), in place."""
+    adv = data["advantage"]
+    data["advantage"] = (adv - adv.mean()) / (adv.std() + 1e-8)
+
+
+def make_loss(actor, critic, algo) -> ClipPPOLoss:
+    """torchrl's ``ClipPPOLoss`` with the config's clip, entropy, value and advantage settings.
+
+    ``algo.value_clip`` (None: plain squared error) is rsl_rl's clipped value loss;
+    ``algo.advantage_norm`` "minibatch" normalises inside the loss, "batch" is done
+    by :func:`normalize_advantage` before the epochs.
+    """
+    return ClipPPOLoss(actor, critic, clip_epsilon=algo.clip_epsilon, entropy_coeff=algo.entropy_coef,
+                       critic_coeff=algo.value_coef, loss_critic_type="l2",
+                       normalize_advantage=algo.advantage_norm == "minibatch", clip_value=algo.value_clip)
+
+
+def clip_gradients(actor, critic, algo) -> None:
+    """Gradient-norm clipping to ``algo.max_grad_norm``: over both networks ("joint") or each on its own
+    ("separate", rsl_rl's: the critic's large gradients then never shrink the actor's step)."""
+    if algo.grad_clip == "joint":
+        torch.nn.utils.clip_grad_norm_(list(actor.parameters()) + critic_only_parameters(actor, critic),
+                                       algo.max_grad_norm)
+    else:
+        torch.nn.utils.clip_grad_norm_(actor.parameters(), algo.max_grad_norm)
+        torch.nn.utils.clip_grad_norm_(critic_only_parameters(actor, critic), algo.max_grad_norm)
+
+
+def critic_only_parameters(actor, critic) -> list:
+    """The critic's parameters that are not the actor's (the planner network is shared by both)."""
+    own = {id(p) for p in actor.parameters()}
+    return [p for p in critic.parameters() if id(p) not in own]
 
 
 @dataclass
@@ -279,9 +317,7 @@ def train(cfg: DictConfig) -> dict:
     planner = make_planner(cfg)
     env = make_env(cfg, planner)
     policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
-    loss_module = ClipPPOLoss(actor, critic, clip_epsilon=algo.clip_epsilon,
-                              entropy_coeff=algo.entropy_coef, critic_coeff=algo.value_coef,
-                              loss_critic_type="l2", normalize_advantage=True)
+    loss_module = make_loss(actor, critic, algo)
     gae = GAE(gamma=algo.gamma, lmbda=algo.lmbda, value_network=critic, average_gae=False)
     optim = torch.optim.Adam(loss_module.parameters(), lr=algo.lr)
     lr = algo.lr
@@ -330,10 +366,12 @@ def train(cfg: DictConfig) -> dict:
         # ---- advantage ------------------------------------------------------
         with torch.no_grad():
             gae(data)
+            if algo.advantage_norm == "batch":
+                normalize_advantage(data)
         flat = data.reshape(-1)
         # ---- PPO update -----------------------------------------------------
         t0 = time.perf_counter()
-        stats = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "kl": 0.0}
+        stats = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "kl": 0.0, "lr_mean": 0.0}
         n_updates = 0
         for _ in range(algo.epochs):
             for idx in torch.randperm(frames_per_batch).split(minibatch):
@@ -342,7 +380,7 @@ def train(cfg: DictConfig) -> dict:
                 loss = losses["loss_objective"] + losses["loss_critic"] + losses["loss_entropy"]
                 optim.zero_grad()
                 loss.backward()
-                torch.nn.utils.clip_grad_norm_(loss_module.parameters(), algo.max_grad_norm)
+                clip_gradients(actor, critic, algo)
                 with torch.no_grad():
                     new = actor.get_dist(mb.copy()).base_dist
                     kl = float(gaussian_kl(mb["loc"], mb["scale"], new.loc, new.scale).mean())
@@ -355,6 +393,7 @@ def train(cfg: DictConfig) -> dict:
                 for k in ("loss_objective", "loss_critic", "loss_entropy"):
                     stats[k] += float(losses[k].detach())
                 stats["kl"] += kl
+                stats["lr_mean"] += lr  # the lr each step used (train/lr is the last one)
                 n_updates += 1
         t_update = time.perf_counter() - t0
         check_update(stats, loss_module, it)  # before anything of a diverged update is logged or saved

@@ -1,0 +1,104 @@
+"""The PPO update's options (synloco.train): the adaptive lr rule, advantage normalisation, gradient clipping."""
+
+from pathlib import Path
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from tensordict import TensorDict
+from torch import nn
+
+import synloco.train as T
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+TINY = ["algo.num_envs=8", "algo.steps_per_env=8", "algo.num_minibatches=2", "algo.epochs=2",
+        "algo.iterations=2", "logger.mode=disabled", "logger.progress=false", "torch_threads=1",
+        "env.nthread=1", "checkpoint_every=0"]
+
+
+def _cfg(*overrides):
+    with initialize_config_dir(config_dir=CONF, version_base=None):
+        return compose("config", overrides=list(overrides))
+
+
+ALGO = OmegaConf.create({"desired_kl": 0.01, "lr_min": 1e-5, "lr_max": 1e-2})
+
+
+@pytest.mark.parametrize("kl, expected", [(0.0, 1e-3), (0.004, 1.5e-3), (0.01, 1e-3), (0.021, 1e-3 / 1.5)])
+def test_adapt_lr_is_rsl_rls_rule(kl, expected):
+    assert T.adapt_lr(1e-3, kl, ALGO) == pytest.approx(expected)  # KL 0 (no step yet) leaves lr alone
+
+
+def test_adapt_lr_stays_within_its_bounds():
+    assert T.adapt_lr(1e-5, 1.0, ALGO) == 1e-5 and T.adapt_lr(1e-2, 1e-4, ALGO) == 1e-2
+
+
+def test_batch_advantage_normalisation_by_hand():
+    data = TensorDict({"advantage": torch.tensor([[1.0], [2.0], [3.0], [6.0]])}, batch_size=[4])
+    T.normalize_advantage(data)
+    # mean 3, sample std sqrt((4 + 1 + 0 + 9) / 3)
+    std = (14 / 3) ** 0.5
+    assert torch.allclose(data["advantage"].squeeze(-1), torch.tensor([-2.0, -1.0, 0.0, 3.0]) / std, atol=1e-6)
+
+
+def _grads(actor, critic, actor_grad, critic_grad):
+    for p, g in ((actor.weight, actor_grad), (critic.weight, critic_grad)):
+        p.grad = torch.full_like(p, g)
+
+
+def test_separate_clipping_keeps_the_actors_gradient_whatever_the_critics():
+    actor, critic = nn.Linear(2, 2, bias=False), nn.Linear(2, 2, bias=False)  # 4 weights each
+    algo = OmegaConf.create({"max_grad_norm": 1.0, "grad_clip": "separate"})
+    _grads(actor, critic, 0.1, 100.0)  # actor norm 0.2 (under the limit), critic norm 200
+    T.clip_gradients(actor, critic, algo)
+    assert torch.allclose(actor.weight.grad, torch.full((2, 2), 0.1))
+    assert float(critic.weight.grad.norm()) == pytest.approx(1.0, rel=1e-5)
+    _grads(actor, critic, 0.1, 100.0)
+    T.clip_gradients(actor, critic, OmegaConf.create({"max_grad_norm": 1.0, "grad_clip": "joint"}))
+    total = (0.2 ** 2 + 200.0 ** 2) ** 0.5
+    assert torch.allclose(actor.weight.grad, torch.full((2, 2), 0.1 / total), rtol=1e-4)  # shrunk by the critic
+
+
+def test_shared_parameters_are_clipped_once():
+    shared = nn.Linear(2, 2)
+    actor, critic = nn.Sequential(shared, nn.Linear(2, 1)), nn.Sequential(shared, nn.Linear(2, 1))
+    assert len(T.critic_only_parameters(actor, critic)) == 2  # the critic's own weight and bias
+
+
+@pytest.mark.parametrize("overrides", [
+    ["algo.advantage_norm=batch", "algo.value_clip=0.2", "algo.grad_clip=separate"],
+    ["algo.advantage_norm=none"],
+])
+def test_options_train(overrides, tmp_path):
+    hist = T.train(_cfg(*TINY, *overrides, f"run_dir={tmp_path}"))["history"]
+    assert len(hist) == 2
+    for key in ("train/loss_critic", "train/kl", "train/lr_mean"):
+        assert torch.isfinite(torch.tensor(hist[-1][key])), key
+
+
+@pytest.mark.parametrize("key, value", [("advantage_norm", "global"), ("grad_clip", "both"), ("value_clip", "0")])
+def test_bad_options_are_refused_naming_the_key(key, value, tmp_path):
+    with pytest.raises(ValueError, match=f"algo.{key}"):
+        T.train(_cfg(*TINY, f"algo.{key}={value}", f"run_dir={tmp_path}"))
+
+
+def test_a_policy_trained_with_any_loss_options_loads_and_resume_keeps_the_configs_coefficients(tmp_path,
+                                                                                                  monkeypatch):
+    from synloco.policy_io import load_policy
+
+    run = tmp_path / "run"
+    ckpt = T.train(_cfg(*TINY, "algo.value_clip=0.2", "algo.entropy_coef=0.01", f"run_dir={run}"))["checkpoint"]
+    assert load_policy(ckpt).iteration == 2  # the evaluation's loss has no clip_value: only networks count
+    cfg = _cfg(*TINY, "algo.iterations=3", "algo.entropy_coef=0.05", f"resume={ckpt}", f"run_dir={run}")
+    captured = {}
+    real = T.make_loss
+
+    def spy(actor, critic, algo):
+        captured["loss"] = real(actor, critic, algo)
+        return captured["loss"]
+
+    monkeypatch.setattr(T, "make_loss", spy)  # keeps the real loss: only remembers it
+    T.train(cfg)
+    assert float(captured["loss"].entropy_coeff) == pytest.approx(0.05)  # not the checkpoint's 0.01
+    assert captured["loss"].clip_value is None
