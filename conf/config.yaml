@@ -8,6 +8,7 @@ defaults:
   - reward: synloco
   - algo: ppo_cpu
   - curriculum: impulse
+  - recipe: none      # what changes during the run, and when (conf/recipe/shipped.yaml: the shipped policy's)
   - logger: wandb_offline
   - override hydra/job_logging: stdout
   - _self_

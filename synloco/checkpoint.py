@@ -48,8 +48,12 @@ def _to_numpy(x):
 
 
 def save_checkpoint(path, cfg: DictConfig, env, loss_module, optim, lr: float, iteration: int,
-                    frames: int, curriculum, collector) -> Path:
-    """Write a checkpoint atomically (a crash mid-write never corrupts the last one)."""
+                    frames: int, curriculum, collector, recipe=None) -> Path:
+    """Write a checkpoint atomically (a crash mid-write never corrupts the last one).
+
+    ``cfg`` is the config in force (``synloco.recipe.Recipe.config``), so that a checkpoint's
+    policy is rebuilt with the planner and reward it trained with; ``recipe`` its place in the recipe.
+    """
     path = Path(path)
     base = env.base_env
     state = {
@@ -69,6 +73,7 @@ def save_checkpoint(path, cfg: DictConfig, env, loss_module, optim, lr: float, i
                        "level": curriculum.level},
         "env_state": _to_torch(base.get_sim_state()),
         "carrier": collector._carrier.to_dict(),
+        "recipe": None if recipe is None else recipe.state_dict(),
     }
     bad = first_non_finite(state["loss_module"])
     if bad is not None:

@@ -1,7 +1,7 @@
 """Typed schema of the training config (Hydra structured config, STYLE.md point 7).
 
 ``conf/config.yaml`` composes groups (``env``, ``cpg``, ``planner``, ``reward``,
-``algo``, ``curriculum``, ``logger``) over this schema, so a typo'd key or a
+``algo``, ``curriculum``, ``recipe``, ``logger``) over this schema, so a typo'd key or a
 wrong type fails at composition with Hydra's own message naming it. Experiments
 (``conf/experiment/``) are diffs over the defaults.
 """
@@ -9,9 +9,10 @@ wrong type fails at composition with Hydra's own message naming it. Experiments
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Optional
+from typing import Any, Dict, List, Optional
 
 from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
 
 from synloco.envs.go1_model import ModelConfig
 from synloco.envs.task import TaskConfig
@@ -88,6 +89,34 @@ class CurriculumConfig:
 
 
 @dataclass
+class WhenConfig:
+    """A phase's metric trigger (synloco.recipe.WhenMetric): the mean of ``metric`` over ``for_iterations``."""
+
+    metric: str = MISSING  # a logged metric: reward/<term>, train/..., time/...
+    above: Optional[float] = None
+    below: Optional[float] = None
+    for_iterations: int = 1
+
+
+@dataclass
+class PhaseConfig:
+    """One phase of a recipe: its name, one trigger, and the config values it puts in force."""
+
+    name: str = ""
+    at_iteration: Optional[int] = None  # in force from this iteration (1 = the first) on
+    when: Optional[WhenConfig] = None
+    set: Dict[str, Any] = field(default_factory=dict)  # {dotted key: value}; keys: synloco.recipe.settable_keys
+
+
+@dataclass
+class RecipeConfig:
+    """What changes during one run, and when (synloco.recipe; conf/recipe/). No phases: the config's values throughout."""
+
+    name: str = "none"
+    phases: List[PhaseConfig] = field(default_factory=list)
+
+
+@dataclass
 class LoggerConfig:
     mode: str = "offline"  # wandb mode: online | offline | disabled
     project: str = "synloco"
@@ -114,6 +143,7 @@ class TrainConfig:
     reward: Any = None  # conf/reward/*: {terms: {name: weight}, dt, params...}
     algo: PPOConfig = field(default_factory=PPOConfig)
     curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+    recipe: RecipeConfig = field(default_factory=RecipeConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
 
 

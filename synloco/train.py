@@ -3,9 +3,10 @@
 Read top to bottom (CleanRL's order): build env, planner and networks; then each
 iteration collects ``num_envs x steps_per_env`` frames with torchrl's
 ``Collector``, computes GAE, runs ``epochs x num_minibatches`` ``ClipPPOLoss``
-updates with rsl_rl's adaptive learning rate, drives the impulse curriculum,
-logs every reward term, and checkpoints. ``train(cfg)`` is importable; the
-Hydra entry point at the bottom only wraps it.
+updates with rsl_rl's adaptive learning rate, drives the impulse curriculum and
+the recipe's phases (:mod:`synloco.recipe`), logs every reward term, and
+checkpoints. ``train(cfg)`` is importable; the Hydra entry point at the bottom
+only wraps it.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,6 +38,7 @@ from synloco.guards import check_update
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.planner import GaitPlanner, load_planner
 from synloco.modules.policy import GaussianHead, input_layout, make_actor_critic
+from synloco.recipe import Recipe, Running
 from synloco.rewards import RewardComposer, make_reward_transform
 from synloco.rundir import claim_run_dir, resumes_last, start_run_files
 
@@ -73,24 +76,40 @@ def fit_default_pose(planner: GaitPlanner) -> None:
 
 
 def make_env(cfg: DictConfig, planner: GaitPlanner | None, num_envs: int | None = None,
-             seed: int | None = None) -> TransformedEnv:
-    """The batched Go1 env with InitTracker, the planner's primer and the reward stack."""
+             seed: int | None = None, extra_terms: Sequence[str] = ()) -> TransformedEnv:
+    """The batched Go1 env with InitTracker, the planner's primer and the reward stack.
+
+    ``extra_terms`` join the reward stack at weight 0 (computed and logged, not added): the terms
+    a recipe phase weighs later (:attr:`synloco.recipe.Recipe.reward_terms`).
+    """
     base = Go1Env(num_envs=num_envs or cfg.algo.num_envs, model=model_config(cfg.env.model),
                   task=task_config(cfg.env.task), nthread=cfg.env.nthread,
                   seed=cfg.seed if seed is None else seed, action_clip=cfg.env.action_clip)
-    reward = OmegaConf.to_container(cfg.reward, resolve=True)
-    reward = {k: v for k, v in reward.items() if not k.startswith("_")}
-    reward["dt"] = base.control_dt
-    if "swing_contact" in reward["terms"] and reward.get("swing_z") is None:
-        if planner is None:
-            raise ValueError("reward term 'swing_contact' needs the planner's swing (planner.enabled=true) "
-                             "or reward.swing_z, four body-frame heights [m]")
-        reward["swing_z"] = planner.network.swing_heights()
+    reward = reward_arguments(cfg, planner, base.control_dt, extra_terms)
     transforms = [InitTracker()]
     if planner is not None:
         transforms.append(planner.make_tensordict_primer())
     transforms += [make_reward_transform(**reward), RewardSum(), StepCounter()]
     return TransformedEnv(base, Compose(*transforms))
+
+
+def reward_arguments(cfg: DictConfig, planner: GaitPlanner | None, dt: float, extra_terms: Sequence[str] = (),
+                     default_swing_z: Sequence[float] | None = None) -> dict:
+    """The arguments of :func:`~synloco.rewards.make_reward_transform` for ``cfg.reward`` at policy period ``dt``.
+
+    ``extra_terms`` not in ``cfg.reward.terms`` get weight 0. The swing-contact term's heights are
+    ``cfg.reward.swing_z``, else the planner's (``CPGNetwork.swing_heights``), else ``default_swing_z``.
+    """
+    reward = OmegaConf.to_container(cfg.reward, resolve=True)
+    reward = {k: v for k, v in reward.items() if not k.startswith("_")}
+    reward["terms"] = {**reward["terms"], **{n: 0.0 for n in extra_terms if n not in reward["terms"]}}
+    reward["dt"] = dt
+    if "swing_contact" in reward["terms"] and reward.get("swing_z") is None:
+        if planner is None and default_swing_z is None:
+            raise ValueError("reward term 'swing_contact' needs the planner's swing (planner.enabled=true) "
+                             "or reward.swing_z, four body-frame heights [m]")
+        reward["swing_z"] = planner.network.swing_heights() if planner is not None else list(default_swing_z)
+    return reward
 
 
 # ---------------------------------------------------------------------------
@@ -305,6 +324,7 @@ def set_pushes(task, cfg: DictConfig, curriculum: ImpulseCurriculum, resumed: bo
 def train(cfg: DictConfig) -> dict:
     """Train one residual policy for ``cfg.algo.iterations`` iterations; returns a summary."""
     validate(cfg)
+    recipe = Recipe.from_config(cfg)  # every phase checked before anything is built
     torch.set_num_threads(cfg.torch_threads)
     torch.manual_seed(cfg.seed)
     algo = cfg.algo
@@ -315,7 +335,7 @@ def train(cfg: DictConfig) -> dict:
     ckpt = load_checkpoint(cfg.resume, cfg) if cfg.resume else None
 
     planner = make_planner(cfg)
-    env = make_env(cfg, planner)
+    env = make_env(cfg, planner, extra_terms=recipe.reward_terms)
     policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
     loss_module = make_loss(actor, critic, algo)
     gae = GAE(gamma=algo.gamma, lmbda=algo.lmbda, value_network=critic, average_gae=False)
@@ -347,7 +367,12 @@ def train(cfg: DictConfig) -> dict:
         env.base_env.set_sim_state(ckpt["env_state"])
         collector._carrier.update(TensorDict(ckpt["carrier"], batch_size=env.batch_size))
         torch.set_rng_state(ckpt["torch_rng"])
-    set_pushes(env.base_env.task, cfg, curriculum, resumed=ckpt is not None)
+    for note in recipe.start(ckpt.get("recipe") if ckpt else None, start_iter):  # the phases in force next
+        print(note)
+    set_pushes(env.base_env.task, recipe.config, curriculum, resumed=ckpt is not None)
+    running = Running(env, loss_module, head, planner, curriculum)
+    recipe.put_in_force(running)  # on the fresh objects: a resumed run trains with its phase's values
+    algo = recipe.config.algo  # the PPO settings in force (a phase may cap the noise)
     for note in start_run_files(run_dir, start_iter):
         print(note)
 
@@ -358,8 +383,8 @@ def train(cfg: DictConfig) -> dict:
     minibatch = frames_per_batch // algo.num_minibatches
     stop = GracefulStop(run_dir / "checkpoint_last.pt")
     if not resumes_last(cfg.resume, run_dir):  # so that a run stopped at any moment leaves a checkpoint to resume
-        save_checkpoint(run_dir / "checkpoint_last.pt", cfg, env, loss_module, optim, lr, start_iter, frames,
-                        curriculum, collector)
+        save_checkpoint(run_dir / "checkpoint_last.pt", recipe.config, env, loss_module, optim, lr, start_iter,
+                        frames, curriculum, collector, recipe)
     t_last = time.perf_counter()
     for it, data in enumerate(collector, start=start_iter + 1):
         t_collect = time.perf_counter() - t_last
@@ -401,7 +426,7 @@ def train(cfg: DictConfig) -> dict:
         frames += frames_per_batch
         # ---- curriculum, logging, checkpoint --------------------------------
         metrics = iteration_metrics(data, term_names)
-        if curriculum.update(metrics.get("reward/tracking_lin_vel", 0.0), cfg.curriculum):
+        if curriculum.update(metrics.get("reward/tracking_lin_vel", 0.0), recipe.config.curriculum):
             env.base_env.task.set_push(curriculum.interval_s, curriculum.max_vel)
         metrics.update({f"train/{k}": v / n_updates for k, v in stats.items()})
         metrics.update({
@@ -411,6 +436,12 @@ def train(cfg: DictConfig) -> dict:
             "train/push_max_vel": env.base_env.task.push_max_vel, "time/collect_fps": frames_per_batch / t_collect,
             "time/update_fps": frames_per_batch * algo.epochs / t_update,
             "time/iteration_s": t_collect + t_update, "train/frames": frames, "train/iteration": it})
+        metrics.update(recipe.metrics())  # train/phase and the recipe's values in force in this iteration
+        notes = recipe.step(it, metrics, running)  # the phases due next, put in force on the running objects
+        if notes:
+            algo = recipe.config.algo
+            for note in notes:
+                progress.write(note)
         history.append(metrics)
         if it % cfg.logger.log_every == 0:
             logger.log_metrics(metrics, step=frames)
@@ -420,10 +451,10 @@ def train(cfg: DictConfig) -> dict:
         periodic = cfg.checkpoint_every and it % cfg.checkpoint_every == 0
         if periodic or it == algo.iterations or stop.requested:
             if periodic:
-                save_checkpoint(run_dir / f"checkpoint_{it:06d}.pt", cfg, env, loss_module, optim, lr, it,
-                                frames, curriculum, collector)
-            save_checkpoint(run_dir / "checkpoint_last.pt", cfg, env, loss_module, optim, lr, it, frames,
-                            curriculum, collector)
+                save_checkpoint(run_dir / f"checkpoint_{it:06d}.pt", recipe.config, env, loss_module, optim, lr,
+                                it, frames, curriculum, collector, recipe)
+            save_checkpoint(run_dir / "checkpoint_last.pt", recipe.config, env, loss_module, optim, lr, it,
+                            frames, curriculum, collector, recipe)
         if stop.requested:
             progress.write(f"stopped at iteration {it}; resume={run_dir / 'checkpoint_last.pt'} continues exactly")
             break

@@ -195,6 +195,29 @@ class RewardComposer(Compose):
     def only_positive(self) -> bool:
         return self.weighted_sum.only_positive
 
+    def set_weight(self, name: str, weight: float) -> None:
+        """The weight of term ``name`` from now on (0: computed and logged, not added)."""
+        if name not in self.weighted_sum.weights:
+            raise ValueError(f"RewardComposer: no term {name!r} in this reward; its terms: {list(self.terms)}")
+        self.weighted_sum.weights[name] = check_number(f"reward term {name!r}", "weight", weight)
+
+    def replace_term(self, term: RewardTerm) -> None:
+        """Puts ``term`` where the term of the same name stands (new parameters, the same output key).
+
+        The term is checked against the env at once, as at construction; the old one is detached.
+        """
+        names = list(self.terms)
+        if term.name not in names:
+            raise ValueError(f"RewardComposer: no term {term.name!r} to replace; its terms: {names}")
+        index = names.index(term.name)
+        self.empty_cache()
+        if self.parent is not None:
+            self.parent.empty_cache()
+        old = self.transforms[index]
+        self.transforms[index] = term
+        old.reset_parent()
+        term.set_container(self)
+
     def clone(self) -> RewardComposer:
         return type(self)([t.clone() for t in self.terms.values()], self.weights, self.dt,
                           only_positive=self.only_positive)

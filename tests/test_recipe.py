@@ -1,0 +1,330 @@
+"""Training recipes (synloco.recipe, conf/recipe/): checked at construction, put in force on the running
+objects inside one run, logged, checkpointed and restored by resume=; the shipped recipe is the chain of
+stages the shipped policy was trained with."""
+
+import math
+from pathlib import Path
+
+import pytest
+import torch
+from conftest import TINY
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from torchrl.collectors import Collector
+
+import synloco.train as T
+from synloco.checkpoint import read_checkpoint
+from synloco.modules.policy import GaussianHead, make_actor_critic
+from synloco.policy_io import load_policy
+from synloco.recipe import Recipe, RecipeError, Running, settable_keys
+
+CONF = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+def _cfg(*overrides, phases=None):
+    with initialize_config_dir(config_dir=CONF, version_base=None):
+        cfg = compose("config", overrides=["+experiment=synloco", *overrides])
+    if phases is not None:
+        cfg = OmegaConf.merge(cfg, {"recipe": {"name": "test", "phases": phases}})
+    return cfg
+
+
+def _history(cfg) -> list[dict]:
+    return T.train(cfg)["history"]
+
+
+# ---------------------------------------------------------------------------
+# construction
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("phases, error", [
+    ([{"name": "a", "at_iteration": 2, "set": {"algo.noise_std": 0.3}}],
+     r"'algo.noise_std' cannot be set.*Did you mean 'algo.noise_std_max'.*Settable keys: \["),
+    ([{"name": "a", "at_iteration": 2, "set": {"reward.terms.swing_contct": -1.0}}], r"Did you mean 'reward.terms.swing_contact'"),
+    ([{"name": "a", "at_iteration": 2, "set": {"algo.lr": 1e-4}}], r"'algo.lr' cannot be set"),
+    ([{"name": "a", "set": {"algo.noise_std_max": 0.3}}], r"phase 'a' needs one trigger"),
+    ([{"name": "a", "at_iteration": 2, "when": {"metric": "train/kl", "above": 0.1}, "set": {"algo.noise_std_max": 0.3}}],
+     r"phase 'a' needs one trigger"),
+    ([{"name": "a", "at_iteration": 0, "set": {"algo.noise_std_max": 0.3}}], r"at_iteration must be an iteration >= 1, got 0"),
+    ([{"name": "a", "at_iteration": "soon", "set": {"algo.noise_std_max": 0.3}}], r"at_iteration must be an iteration >= 1"),
+    ([{"name": "a", "when": {"metric": "tracking", "above": 0.7}, "set": {"algo.noise_std_max": 0.3}}],
+     r"when.metric must be a logged metric 'group/name' with group in \['reward', 'train', 'time'\]"),
+    ([{"name": "a", "when": {"metric": "reward/tracking_lin", "above": 0.7}, "set": {"algo.noise_std_max": 0.3}}],
+     r"no reward term's. Did you mean 'tracking_lin_vel'"),
+    ([{"name": "a", "when": {"metric": "train/kl"}, "set": {"algo.noise_std_max": 0.3}}], r"one threshold, above or below"),
+    ([{"name": "a", "when": {"metric": "train/kl", "above": 1, "below": 2}, "set": {"algo.noise_std_max": 0.3}}],
+     r"one threshold, above or below"),
+    ([{"name": "a", "when": {"metric": "train/kl", "above": 0.1, "for_iterations": 0}, "set": {"algo.noise_std_max": 0.3}}],
+     r"for_iterations must be an integer >= 1, got 0"),
+    ([{"name": "a", "when": {"metric": "train/kl", "above": 0.1, "over": 3}, "set": {"algo.noise_std_max": 0.3}}],
+     r"unknown when key\(s\) \['over'\]"),
+    ([{"name": "a", "at_iter": 2, "set": {"algo.noise_std_max": 0.3}}], r"unknown key\(s\) \['at_iter'\]"),
+    ([{"at_iteration": 2, "set": {"algo.noise_std_max": 0.3}}], r"phase 1 needs a name"),
+    ([{"name": "a", "at_iteration": 2, "set": {}}], r"set must name at least one key"),
+    ([{"name": "a", "at_iteration": 5, "set": {"algo.noise_std_max": 0.3}},
+      {"name": "b", "at_iteration": 3, "set": {"algo.noise_std_max": 0.2}}],
+     r"phases out of order: 'b' at iteration 3 comes after 'a' at iteration 5"),
+    ([{"name": "a", "at_iteration": 2, "set": {"algo.noise_std_max": 0.3}},
+      {"name": "a", "at_iteration": 3, "set": {"algo.noise_std_max": 0.2}}], r"two phases are named 'a'"),
+    # values: the config in force after each phase is checked as a run's config is
+    ([{"name": "a", "at_iteration": 2, "set": {"algo.noise_std_max": -0.3}}],
+     r"phase 'a' \(at iteration 2\).*algo.noise_std_max must be > 0 or null, got -0.3"),
+    ([{"name": "a", "at_iteration": 2, "set": {"env.task.termination": "legs"}}],
+     r"Unknown termination 'legs'; valid choices: \['trunk', 'non_foot'\]"),
+    ([{"name": "a", "at_iteration": 2, "set": {"env.task.vx_range": [1.0, 0.0]}}], r"vx_range must be \(low, high\)"),
+    ([{"name": "a", "at_iteration": 2, "set": {"curriculum.enabled": "maybe"}}], r"curriculum.enabled"),
+    ([{"name": "a", "at_iteration": 2, "set": {"reward.tracking_sigma": 0.0}}], r"tracking_sigma must be > 0"),
+    ([{"name": "a", "at_iteration": 2, "set": {"reward.terms.swing_contact": "strong"}}],
+     r"reward term 'swing_contact': weight must be a number"),
+])
+def test_a_bad_recipe_is_an_error_naming_the_value_and_the_choices(phases, error):
+    with pytest.raises(RecipeError, match=error):
+        Recipe(phases, _cfg(), "test")
+
+
+def test_a_recipe_that_sets_the_planner_of_a_run_without_one_is_an_error():
+    with pytest.raises(RecipeError, match=r"planner.stance_width needs the planner"):
+        Recipe.from_config(_cfg("planner=none", phases=[{"name": "a", "at_iteration": 2,
+                                                         "set": {"planner.stance_width": 0.25}}]))
+
+
+def test_a_typo_in_a_phase_field_fails_at_composition():
+    with initialize_config_dir(config_dir=CONF, version_base=None):
+        cfg = compose("config", overrides=["+experiment=synloco"])
+    with pytest.raises(Exception, match="at_iter"):
+        OmegaConf.merge(cfg, {"recipe": {"phases": [{"name": "a", "at_iter": 2}]}})
+
+
+def test_every_settable_key_names_a_key_of_the_training_config():
+    cfg = _cfg()
+    for key in settable_keys():
+        if key.startswith("reward.terms."):
+            continue  # a term a recipe adds need not be in the reward config
+        assert OmegaConf.select(cfg, key, default="missing") != "missing", key
+
+
+def test_the_default_recipe_has_no_phases_and_changes_nothing(tmp_path):
+    cfg = _cfg(*TINY, f"run_dir={tmp_path}")
+    recipe = Recipe.from_config(cfg)
+    assert cfg.recipe.name == "none" and recipe.phases == [] and recipe.config is cfg
+    assert recipe.advance(10, {}) == [] and recipe.metrics() == {"train/phase": 0}
+
+
+# ---------------------------------------------------------------------------
+# a phase at an iteration, on the running objects
+# ---------------------------------------------------------------------------
+PHASE = {"name": "joystick", "at_iteration": 2, "set": {
+    "env.task.vx_range": [0.5, 0.6], "env.task.vy_range": [0.0, 0.0], "env.task.wz_range": [-0.1, 0.1],
+    "env.task.termination": "non_foot", "curriculum.enabled": False, "env.task.push_interval_s": 2.5,
+    "env.task.push_max_vel": 0.7, "algo.noise_std_max": 0.2, "algo.entropy_coef": 0.5,
+    "reward.tracking_sigma": 0.05, "reward.foot_position_stride_speed": 0.93, "reward.terms.swing_contact": -1.0,
+    "planner.stance_width": 0.2535}}
+
+
+def test_a_phase_changes_the_running_env_loss_planner_and_reward_without_rebuilding_them():
+    """The real pieces of a run (env, reward stack, collector, loss) before and after a phase's step."""
+    cfg = _cfg(*TINY, "env.task.command_resample_s=0.04", phases=[PHASE])  # commands redrawn every 2 steps
+    recipe = Recipe.from_config(cfg)
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner, extra_terms=recipe.reward_terms)
+    policy, actor, critic = make_actor_critic(env, T.policy_config(cfg.policy), planner)
+    loss = T.make_loss(actor, critic, cfg.algo)
+    head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
+    collector = Collector(env, policy, frames_per_batch=64, total_frames=-1, split_trajs=False)
+    curriculum = T.ImpulseCurriculum(cfg.curriculum.start_interval_s, cfg.curriculum.start_max_vel)
+    run = Running(env, loss, head, planner, curriculum)
+    assert recipe.start(None, 0) == ["recipe 'test': no phase in force yet (the config's values)"]
+    recipe.put_in_force(run)
+    batches = iter(collector)
+    before = next(batches)
+    composer, task = run.reward, env.base_env.task
+    assert composer.weights["swing_contact"] == 0.0  # in the stack from the start, not added
+    assert "swing_contact" in before["next", "reward_terms"].keys()
+    assert composer.terms["tracking_lin_vel"].sigma == 0.25 and composer.terms["foot_position"].stride_speed is None
+    assert before["next", "commands"][..., 0].min() < 0.0
+    old_terms, old_offset = dict(composer.terms), planner.network.joint_offset.clone()
+
+    notes = recipe.step(1, T.iteration_metrics(before, composer.terms), run)
+    assert notes[0].startswith("iteration 2: recipe 'test' phase 1/1 'joystick' (at iteration 2): env.task.vx_range=")
+    assert env.transform[-3] is composer and env.base_env.task is task  # the same env, terms swapped in place
+    # reward readings: rebuilt terms with the new parameters, the new weight
+    assert composer.terms["tracking_lin_vel"] is not old_terms["tracking_lin_vel"]
+    assert composer.terms["tracking_lin_vel"].sigma == composer.terms["tracking_ang_vel"].sigma == 0.05
+    assert composer.terms["foot_position"].stride_speed == 0.93 and "commands" in composer.terms["foot_position"].in_keys
+    assert composer.weights["swing_contact"] == -1.0
+    # the planner: one network for collection and loss, its swing heights feed the rebuilt swing term
+    assert not torch.equal(planner.network.joint_offset, old_offset)
+    for name, tensor in loss.state_dict().items():
+        if name.endswith("joint_offset"):
+            assert torch.equal(tensor, planner.network.joint_offset), name
+    assert composer.terms["swing_contact"].swing_z.tolist() == pytest.approx(planner.network.swing_heights())
+    # PPO: the std cap holds at once, the loss's entropy coefficient
+    assert float(head.log_std.detach().exp().max()) == pytest.approx(0.2)
+    assert float(loss.entropy_coeff) == 0.5
+    # the task: termination and pushes
+    assert task.cfg.termination == "non_foot"
+    assert (task.push_steps * task.dt, task.push_max_vel) == pytest.approx((2.5, 0.7))
+
+    after = next(batches)
+    cmd = after["next", "commands"][:, -1]  # every robot has drawn its command twice since the phase
+    assert ((cmd[:, 0] >= 0.5) & (cmd[:, 0] <= 0.6)).all() and (cmd[:, 1] == 0.0).all()
+    assert (cmd[:, 2].abs() <= 0.1).all()
+    terms = after["next", "reward_terms"]
+    expected = composer.dt * sum(w * terms[n] for n, w in composer.weights.items())
+    assert torch.allclose(after["next", "reward"], expected)
+    assert float(after["scale"].max()) == pytest.approx(0.2)  # the collecting policy acts with the capped std
+    collector.shutdown()
+
+
+def test_a_phase_in_a_tiny_training_is_logged_printed_and_checkpointed_in_force(tmp_path, capsys):
+    cfg = _cfg(*TINY, "algo.iterations=3", f"run_dir={tmp_path}", phases=[PHASE])
+    hist = _history(cfg)
+    assert [h["train/phase"] for h in hist] == [0, 1, 1]
+    assert [h["train/algo.noise_std_max"] for h in hist][1:] == [0.2, 0.2] and math.isnan(hist[0]["train/algo.noise_std_max"])
+    assert [(h["train/env.task.vx_range.low"], h["train/env.task.vx_range.high"]) for h in hist] == [
+        (-1.0, 1.0), (0.5, 0.6), (0.5, 0.6)]
+    assert [h["train/env.task.termination"] for h in hist] == ["trunk", "non_foot", "non_foot"]
+    assert hist[0]["train/action_std"] > 0.9 and [h["train/action_std"] for h in hist[1:]] == pytest.approx([0.2] * 2, abs=1e-3)
+    assert [h["train/push_interval_s"] for h in hist] == pytest.approx([15.0, 2.5, 2.5])
+    assert all("reward/swing_contact" in h for h in hist)
+    assert "iteration 2: recipe 'test' phase 1/1 'joystick'" in capsys.readouterr().out
+    # the checkpoint holds the config in force and its place in the recipe
+    data = read_checkpoint(tmp_path / "checkpoint_last.pt")
+    assert data["recipe"] == {"name": "test", "phases": ["joystick"], "index": 1, "window": []}
+    saved = OmegaConf.create(data["config"])
+    assert saved.planner.stance_width == 0.2535 and saved.env.task.termination == "non_foot"
+    assert saved.reward.terms.swing_contact == -1.0 and saved.reward.tracking_sigma == 0.05
+    assert float(data["loss_module"]["entropy_coeff"]) == 0.5
+    vx = data["env_state"]["task"]["arrays"]["commands"]["__ndarray__"][:, 0]
+    assert vx.min() < 0.0  # commands drawn before the phase hold until their next draw (every 10 s)
+    # so an evaluation rebuilds the planner the policy trained with
+    pol = load_policy(tmp_path / "checkpoint_last.pt")
+    assert pol.planner.network.joint_offset.abs().max() > 0
+    assert OmegaConf.load(tmp_path / "config.yaml").planner.stance_width is None  # the run's own config
+
+
+# ---------------------------------------------------------------------------
+# a metric threshold
+# ---------------------------------------------------------------------------
+def test_a_metric_trigger_waits_for_its_window_mean_and_skips_missing_values():
+    recipe = Recipe.from_config(_cfg(phases=[
+        {"name": "first", "at_iteration": 3, "set": {"algo.noise_std_max": 0.5}},
+        {"name": "tracks", "when": {"metric": "reward/tracking_lin_vel", "above": 0.7, "for_iterations": 3},
+         "set": {"algo.noise_std_max": 0.3}},
+        {"name": "falls", "when": {"metric": "train/fall_fraction", "below": 0.2}, "set": {"algo.noise_std_max": 0.2}},
+    ]))
+    values = [0.9, 0.9, 0.9, 0.8, float("nan"), 0.1, 0.9, 1.0, 1.0]  # iterations 1..9
+    entered = {it: [p.name for p in recipe.advance(it, {"reward/tracking_lin_vel": v})] for it, v in enumerate(values, 1)}
+    # 'first' after iteration 2, whose value does not count for 'tracks'; NaN skipped; the means of three:
+    # (0.9, 0.8, 0.1) 0.6, (0.8, 0.1, 0.9) 0.6, (0.1, 0.9, 1.0) 0.67, (0.9, 1.0, 1.0) 0.97 after iteration 9
+    assert entered == {**{it: [] for it in range(1, 10)}, 2: ["first"], 9: ["tracks"]}
+    assert recipe.index == 2 and recipe.config.algo.noise_std_max == 0.3
+    assert recipe.advance(10, {"train/kl": 0.0}) == []  # no episode ended: no value, no error
+    assert [p.name for p in recipe.advance(11, {"train/fall_fraction": 0.1})] == ["falls"]
+    other = Recipe.from_config(_cfg(phases=[{"name": "t", "when": {"metric": "train/lin_vel_eror", "below": 0.1},
+                                             "set": {"algo.noise_std_max": 0.3}}]))
+    with pytest.raises(RecipeError, match=r"metric 'train/lin_vel_eror' is not logged; logged metrics: \['train/kl'\]"):
+        other.advance(1, {"train/kl": 0.0})
+
+
+def test_a_metric_trigger_in_a_tiny_training(tmp_path):
+    phases = [{"name": "low_noise", "when": {"metric": "reward/total_per_step", "above": -1e9, "for_iterations": 2},
+               "set": {"algo.noise_std_max": 0.25}}]
+    hist = _history(_cfg(*TINY, "algo.iterations=4", f"run_dir={tmp_path}", phases=phases))
+    assert [h["train/phase"] for h in hist] == [0, 0, 1, 1]
+    assert [h["train/action_std"] for h in hist[2:]] == pytest.approx([0.25] * 2, abs=1e-3)
+    assert hist[1]["train/action_std"] > 0.9
+
+
+# ---------------------------------------------------------------------------
+# resume
+# ---------------------------------------------------------------------------
+RESUME_PHASE = {"name": "pushed", "at_iteration": 3, "set": {
+    "curriculum.enabled": False, "env.task.push_interval_s": 0.1, "env.task.push_max_vel": 2.0,
+    "algo.noise_std_max": 0.3, "reward.tracking_sigma": 0.05, "reward.terms.foot_position": 2.0,
+    "env.task.termination": "non_foot"}}
+
+
+def _same_rows(a: list[dict], b: list[dict]) -> None:
+    for x, y in zip(a, b, strict=True):
+        for key in x:
+            if not key.startswith("time/"):
+                assert x[key] == y[key] or (x[key] != x[key] and y[key] != y[key]), key
+
+
+@pytest.mark.parametrize("stop_at", [1, 2])
+def test_resume_restores_the_phase_and_trains_with_its_values(tmp_path, stop_at, capsys):
+    """A run stopped before its phase (1) or just after the phase came into force (2) and resumed gives the
+    rows of the uninterrupted run: the resumed objects, built from the run's own config, get the phase's
+    values (pushes, std cap, reward reading and weight, termination)."""
+    phases = [RESUME_PHASE]
+    full = _history(_cfg(*TINY, "algo.iterations=5", f"run_dir={tmp_path / 'full'}", phases=phases))
+    assert [h["train/phase"] for h in full] == [0, 0, 1, 1, 1]
+    _history(_cfg(*TINY, f"algo.iterations={stop_at}", f"run_dir={tmp_path / 'a'}", phases=phases))
+    capsys.readouterr()
+    resume = f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}"
+    rest = _history(_cfg(*TINY, "algo.iterations=5", f"run_dir={tmp_path / 'b'}", resume, phases=phases))
+    assert [h["train/iteration"] for h in rest] == list(range(stop_at + 1, 6))
+    _same_rows(full[stop_at:], rest)
+    assert all(h["train/push_interval_s"] == pytest.approx(0.1) and h["train/action_std"] <= 0.3 + 1e-6
+               for h in rest if h["train/phase"] == 1)
+    out = capsys.readouterr().out
+    if stop_at == 2:
+        assert "recipe 'test': phase 1/1 'pushed' in force: curriculum.enabled=False, env.task.push_interval_s=0.1" in out
+    else:
+        assert "iteration 3: recipe 'test' phase 1/1 'pushed'" in out
+
+
+def test_resume_with_another_recipe_starts_it_at_the_checkpoint_iteration(tmp_path, capsys):
+    T.train(_cfg(*TINY, "algo.iterations=2", f"run_dir={tmp_path / 'a'}"))
+    phases = [{"name": "early", "at_iteration": 2, "set": {"algo.noise_std_max": 0.4}},
+              {"name": "late", "at_iteration": 4, "set": {"algo.noise_std_max": 0.3}}]
+    capsys.readouterr()
+    hist = _history(_cfg(*TINY, "algo.iterations=4", f"run_dir={tmp_path / 'b'}",
+                         f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}", phases=phases))
+    assert [h["train/phase"] for h in hist] == [1, 2]
+    assert [h["train/action_std"] for h in hist] == pytest.approx([0.4, 0.3], abs=1e-3)
+    assert "the checkpoint's recipe had phases []; this one starts at iteration 3" in capsys.readouterr().out
+
+
+# ---------------------------------------------------------------------------
+# the shipped recipe
+# ---------------------------------------------------------------------------
+# the shipped policy's chain (results/reference/README.md, synloco/assets/README.md): the overrides each
+# resumed run trained with from the iteration after the one before it ended
+REFERENCE = ["env.task.push_jitter_s=0.0"]
+JOYSTICK_RANGE = ["env.task.vx_range=[0.0,1.0]", "env.task.vy_range=[0.0,0.0]", "curriculum=none",
+                  "algo.entropy_coef=0.001"]
+CHAIN = [
+    (1, REFERENCE),
+    (2347, [*REFERENCE, *JOYSTICK_RANGE]),
+    (3750, [*REFERENCE, *JOYSTICK_RANGE, "algo.noise_std_max=0.5"]),
+    (4856, [*REFERENCE, "+stage=joystick"]),
+    (5401, [*REFERENCE, "+stage=joystick", "reward.tracking_sigma=0.05"]),
+    (6001, [*REFERENCE, "+stage=joystick", "reward.tracking_sigma=0.05", "reward.foot_position_stride_speed=0.93"]),
+    (6501, [*REFERENCE, "+stage=trot"]),
+    (9501, ["+stage=trot", "env.task.push_interval_s=5.0"]),
+    (11501, ["+stage=swing"]),
+    (14001, ["+stage=swing", "env.task.push_interval_s=2.5"]),
+    (15001, ["+stage=recover", "env.task.push_interval_s=2.5"]),
+    (16001, ["+stage=recover"]),
+]
+SECTIONS = ("env", "planner", "reward", "algo", "curriculum", "policy", "cpg")
+
+
+def test_the_shipped_recipe_is_the_chain_of_stages_at_its_iterations():
+    cfg = _cfg("recipe=shipped")
+    recipe = Recipe.from_config(cfg)
+    assert [p.trigger.iteration for p in recipe.phases] == [it for it, _ in CHAIN]
+    for k, (iteration, overrides) in enumerate(CHAIN, 1):
+        chain = _cfg(*overrides)
+        in_force = recipe.config_after(k)
+        for section in SECTIONS:
+            assert OmegaConf.to_container(in_force[section]) == OmegaConf.to_container(chain[section]), (iteration, section)
+    assert recipe.reward_terms == ["foot_position", "swing_contact"]
+
+
+def test_the_shipped_recipe_trains(tmp_path):
+    hist = _history(_cfg("recipe=shipped", *TINY, "algo.iterations=2", f"run_dir={tmp_path}"))
+    assert [h["train/phase"] for h in hist] == [1, 1]
+    assert hist[0]["train/env.task.push_jitter_s"] == 0.0
+    assert hist[0]["train/reward.terms.swing_contact"] == 0.0 and math.isfinite(hist[0]["reward/swing_contact"])
