@@ -458,12 +458,15 @@ class Recipe:
         triggers count from here.
         """
         notes = []
-        if state is not None and list(state.get("phases", [])) == [p.name for p in self.phases]:
+        had = list(state.get("phases", [])) if state else []
+        if state is not None and had == [p.name for p in self.phases]:
             self.index, self.window = int(state["index"]), [float(v) for v in state["window"]]
-        elif self.phases and iteration > 0:
-            had = state.get("phases") if state else None
-            notes.append(f"recipe {self.name!r}: the checkpoint's recipe had phases {had}; this one starts "
-                         f"at iteration {iteration + 1}")
+        elif (self.phases or had) and iteration > 0:
+            old = f"recipe {state.get('name')!r} with {state['index']} of its phases {had} in force" if state else \
+                "no recipe"
+            now = "starts" if self.phases else "has no phases: the config's values hold"
+            notes.append(f"the checkpoint was trained with {old}; this run's recipe {self.name!r} {now} "
+                         f"from iteration {iteration + 1}")
         self.advance(iteration)
         if self.phases:
             notes.append(self.summary())

@@ -283,7 +283,15 @@ def test_resume_with_another_recipe_starts_it_at_the_checkpoint_iteration(tmp_pa
                          f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}", phases=phases))
     assert [h["train/phase"] for h in hist] == [1, 2]
     assert [h["train/action_std"] for h in hist] == pytest.approx([0.4, 0.3], abs=1e-3)
-    assert "the checkpoint's recipe had phases []; this one starts at iteration 3" in capsys.readouterr().out
+    assert ("the checkpoint was trained with recipe 'none' with 0 of its phases [] in force; this run's recipe "
+            "'test' starts from iteration 3") in capsys.readouterr().out
+    back = _history(_cfg(*TINY, "algo.iterations=5", f"run_dir={tmp_path / 'c'}",
+                         f"resume={tmp_path / 'b' / 'checkpoint_last.pt'}"))
+    assert back[0]["train/phase"] == 0
+    data = read_checkpoint(tmp_path / "c" / "checkpoint_last.pt")
+    assert OmegaConf.create(data["config"]).algo.noise_std_max is None and data["recipe"]["name"] == "none"
+    assert ("the checkpoint was trained with recipe 'test' with 2 of its phases ['early', 'late'] in force; "
+            "this run's recipe 'none' has no phases: the config's values hold from iteration 5") in capsys.readouterr().out
 
 
 # ---------------------------------------------------------------------------
