@@ -20,6 +20,7 @@ Run nothing else on the machine meanwhile: two trainings on two cores slow each 
 from __future__ import annotations
 
 import argparse
+import gzip
 import json
 import math
 import os
@@ -33,7 +34,7 @@ REPO = Path(__file__).resolve().parents[1]
 LOOPS = ("synloco", "rsl_rl")
 PANELS = (("reward/tracking_lin_vel", "tracking_lin_vel (term)"), ("reward/tracking_ang_vel", "tracking_ang_vel (term)"),
           ("train/lin_vel_error", "|v*_xy - v_xy| [m/s]"), ("train/ang_vel_error", "|w*_z - w_z| [rad/s]"),
-          ("train/vx_command_slope", "v_x command slope"), ("train/lr", "learning rate"))
+          ("train/vx_command_slope", "v_x command slope"), ("train/lr_mean", "learning rate (lr_mean, else lr)"))
 SHORT = ["algo.num_envs=64", "algo.steps_per_env=24", "env.nthread=2"]
 
 
@@ -71,11 +72,16 @@ def run(loop: str, seed: int, iterations: int, overrides: list[str], out: Path) 
 
 
 def load(path: Path) -> list[dict]:
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    """A metrics file written by :func:`run` (``.jsonl``, or gzip-compressed ``.jsonl.gz``)."""
+    text = gzip.decompress(path.read_bytes()).decode() if path.suffix == ".gz" else path.read_text()
+    return [json.loads(line) for line in text.splitlines() if line.strip()]
 
 
 def series(history: list[dict], key: str) -> np.ndarray:
-    return np.array([np.nan if h.get(key) is None else float(h[key]) for h in history])
+    """``key`` per iteration (NaN where missing; ``train/lr_mean`` falls back to ``train/lr``)."""
+    fallback = "train/lr" if key == "train/lr_mean" else key
+    return np.array([np.nan if h.get(key, h.get(fallback)) is None else float(h.get(key, h.get(fallback)))
+                     for h in history])
 
 
 def moving_average(x: np.ndarray, window: int) -> np.ndarray:
@@ -102,7 +108,7 @@ def summarise(runs: dict[tuple[str, int], list[dict]], criteria, window: int) ->
         table["runs"][f"{loop}_s{seed}"] = {
             "frames": h[-1]["train/frames"], "final_lin_vel_error": float(moving_average(
                 series(h, "train/lin_vel_error"), window)[-1]),
-            "final_lr": h[-1].get("train/lr"), "median_lr": float(np.nanmedian(series(h, "train/lr"))),
+            "final_lr": h[-1].get("train/lr"), "median_lr": float(np.nanmedian(series(h, "train/lr_mean"))),
             "steps_to": {str(c): steps_to_reach(h, c, window) for c in criteria}}
     for c in criteria:
         means = {}
@@ -114,7 +120,7 @@ def summarise(runs: dict[tuple[str, int], list[dict]], criteria, window: int) ->
             means[loop] = (float(np.mean(fill)), all(g is not None for g in got)) if got else None
         if means.get("synloco") and means.get("rsl_rl"):
             (s, s_ok), (r, r_ok) = means["synloco"], means["rsl_rl"]
-            table["ratio"][str(c)] = {"synloco": s, "rsl_rl": r, "ratio": s / r,
+            table["ratio"][str(c)] = {"synloco": s, "rsl_rl": r, "ratio": s / r if s_ok or r_ok else None,
                                       "reached": {"synloco": s_ok, "rsl_rl": r_ok}}
     return table
 
@@ -131,11 +137,11 @@ def plot(runs: dict[tuple[str, int], list[dict]], path: Path, window: int) -> No
         steps = series(h, "train/frames") / 1e6
         for ax, (key, label) in zip(axes.flat, PANELS):
             y = series(h, key)
-            y = y if key == "train/lr" else moving_average(y, window)
+            y = moving_average(y, window)
             ax.plot(steps, y, color=colours[loop], ls="-" if seed == min(s for _, s in runs) else "--",
                     label=f"{loop} seed {seed}")
             ax.set_title(label)
-            if key == "train/lr":
+            if key == "train/lr_mean":
                 ax.set_yscale("log")
     for ax in axes[-1]:
         ax.set_xlabel("env steps [M]")
@@ -147,13 +153,16 @@ def plot(runs: dict[tuple[str, int], list[dict]], path: Path, window: int) -> No
 
 
 def report(table: dict) -> str:
-    lines = [f"{'run':<14}{'frames':>12}{'final err':>11}{'median lr':>11}"
+    lines = [f"{'run':<14}{'frames':>12}{'final err':>11}{'median lr':>11}"  # lr: mean over each iteration's steps
              + "".join(f"{'err<' + str(c):>12}" for c in table["criteria"])]
     for name, r in table["runs"].items():
         lines.append(f"{name:<14}{r['frames']:>12,}{r['final_lin_vel_error']:>11.3f}{r['median_lr']:>11.2e}"
                      + "".join(f"{(f'{v / 1e6:.2f}M' if v is not None else 'not reached'):>12}"
                                for v in r["steps_to"].values()))
     for c, r in table["ratio"].items():
+        if r["ratio"] is None:
+            lines.append(f"criterion err < {c}: reached by neither loop within the budget")
+            continue
         lines.append(f"criterion err < {c}: steps synloco / rsl_rl = {r['ratio']:.2f}"
                      + ("" if all(r["reached"].values()) else "  (a run that did not reach it counts its budget)"))
     return "\n".join(lines)
@@ -168,7 +177,8 @@ def main(argv=None) -> dict:
     p.add_argument("--criteria", type=float, nargs="+", default=[0.5, 0.35, 0.25], help="lin-vel errors [m/s]")
     p.add_argument("--window", type=int, default=20, help="moving-average window [iterations]")
     p.add_argument("--out", type=Path, default=REPO / "outputs" / "learning_efficiency")
-    p.add_argument("--replot", action="store_true", help="only re-read <out>/metrics_*.jsonl, plot and tabulate")
+    p.add_argument("--replot", action="store_true",
+                   help="only re-read <out>/metrics_*.jsonl[.gz], plot and tabulate")
     p.add_argument("overrides", nargs="*", help="Hydra overrides of the training config (after --)")
     args = p.parse_args(argv)
     overrides = list(args.overrides)
@@ -178,16 +188,19 @@ def main(argv=None) -> dict:
     args.out.mkdir(parents=True, exist_ok=True)
     runs = {}
     if args.replot:
-        for path in sorted(args.out.glob("metrics_*_s*.jsonl")):
-            loop, seed = path.stem[len("metrics_"):].rsplit("_s", 1)
+        for path in sorted(args.out.glob("metrics_*_s*.jsonl*")):
+            loop, seed = path.name[len("metrics_"):].split(".")[0].rsplit("_s", 1)
             runs[(loop, int(seed))] = load(path)
     else:
         for seed in args.seeds:
             for loop in args.loops:
                 runs[(loop, seed)] = run(loop, seed, args.iterations, overrides, args.out)
     table = summarise(runs, args.criteria, args.window)
-    table["command"] = "python benchmarks/learning_efficiency.py " + " ".join(sys.argv[1:] if argv is None else argv)
-    (args.out / "summary.json").write_text(json.dumps(table, indent=1))
+    summary = args.out / "summary.json"
+    made_by = json.loads(summary.read_text()).get("command") if args.replot and summary.is_file() else None
+    table["command"] = made_by or "python benchmarks/learning_efficiency.py " + " ".join(
+        sys.argv[1:] if argv is None else argv)
+    summary.write_text(json.dumps(table, indent=1))
     plot(runs, args.out / "learning_efficiency.png", args.window)
     print(report(table))
     print(f"figure: {args.out / 'learning_efficiency.png'}")

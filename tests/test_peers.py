@@ -70,7 +70,7 @@ def test_one_rsl_rl_iteration_trains_and_logs_synlocos_metrics():
     cfg = _cfg()
     history = train_rsl_rl(cfg, iterations=2)
     assert [h["train/frames"] for h in history] == [64, 128]
-    for key in ("reward/tracking_lin_vel", "train/lin_vel_error", "train/lr", "train/loss_critic"):
+    for key in ("reward/tracking_lin_vel", "train/lin_vel_error", "train/lr", "train/lr_mean", "train/loss_critic"):
         assert torch.isfinite(torch.tensor(history[-1][key])), key
     assert history[-1]["train/lr"] != cfg.algo.lr  # the adaptive rule ran
 
@@ -95,3 +95,21 @@ def test_steps_to_criterion_by_hand():
     table = b.summarise(runs, [0.36], 2)
     assert table["ratio"]["0.36"]["ratio"] == pytest.approx(400 / 600)  # rsl_rl never reaches it: its budget
     assert table["ratio"]["0.36"]["reached"] == {"synloco": True, "rsl_rl": False}
+
+
+def test_no_ratio_when_neither_loop_reaches_the_criterion_and_gzip_logs_replot(tmp_path):
+    import gzip
+    import json
+
+    b = _bench()
+    flat = [{"train/lin_vel_error": 0.8, "train/frames": 100 * (i + 1), "train/lr": 1e-3} for i in range(4)]
+    table = b.summarise({("synloco", 0): flat, ("rsl_rl", 0): flat}, [0.5], 2)
+    assert table["ratio"]["0.5"]["ratio"] is None
+    assert "reached by neither loop" in b.report(table)
+    for loop in b.LOOPS:
+        (tmp_path / f"metrics_{loop}_s3.jsonl.gz").write_bytes(
+            gzip.compress("\n".join(json.dumps(h) for h in flat).encode()))
+    (tmp_path / "summary.json").write_text(json.dumps({"command": "the command that made it"}))
+    table = b.main(["--replot", "--out", str(tmp_path), "--criteria", "0.5", "--window", "2"])
+    assert set(table["runs"]) == {"synloco_s3", "rsl_rl_s3"} and table["command"] == "the command that made it"
+    assert (tmp_path / "learning_efficiency.png").stat().st_size > 10_000

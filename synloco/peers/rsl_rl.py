@@ -108,7 +108,8 @@ def rsl_rl_config(cfg: DictConfig) -> dict:
 def train_rsl_rl(cfg: DictConfig, iterations: int | None = None, on_iteration=None) -> list[dict]:
     """Train with rsl_rl's PPO on ``cfg``'s env for ``iterations`` (default ``cfg.algo.iterations``).
 
-    Returns one dict of synloco's metrics per iteration (plus ``train/lr``, ``time/*``);
+    Returns one dict of synloco's metrics per iteration (plus ``train/lr``, the last step's, and
+    ``train/lr_mean``, the mean over the iteration's steps, as synloco's loop logs them, and ``time/*``);
     ``on_iteration(metrics)`` is called after each.
     """
     from synloco.rewards import RewardComposer
@@ -123,6 +124,8 @@ def train_rsl_rl(cfg: DictConfig, iterations: int | None = None, on_iteration=No
     obs = vec.get_observations()
     alg = PPO.construct_algorithm(obs, vec, run_cfg, "cpu")
     alg.train_mode()
+    step_lrs: list[float] = []  # the lr of every optimiser step (rsl_rl adapts it per mini-batch)
+    alg.optimizer.register_step_pre_hook(lambda opt, args, kwargs: step_lrs.append(opt.param_groups[0]["lr"]))
     term_names = next(t for t in env.transform if isinstance(t, RewardComposer)).terms
     frames_per_batch = vec.num_envs * run_cfg["num_steps_per_env"]
     history = []
@@ -141,12 +144,14 @@ def train_rsl_rl(cfg: DictConfig, iterations: int | None = None, on_iteration=No
         t2 = time.perf_counter()
         metrics = iteration_metrics(TensorDict({"next": torch.stack(steps, dim=1)}, batch_size=[vec.num_envs]),
                                     term_names)
-        metrics.update({"train/lr": alg.learning_rate, "train/loss_critic": losses["value"],
+        metrics.update({"train/lr": alg.learning_rate, "train/lr_mean": sum(step_lrs) / len(step_lrs),
+                        "train/loss_critic": losses["value"],
                         "train/loss_objective": losses["surrogate"],
                         "train/action_std": float(alg.get_policy().output_std.detach().mean()),
                         "train/frames": it * frames_per_batch, "train/iteration": it,
                         "time/iteration_s": t2 - t0, "time/collect_fps": frames_per_batch / (t1 - t0)})
         history.append(metrics)
+        step_lrs.clear()
         if on_iteration is not None:
             on_iteration(metrics)
     return history
