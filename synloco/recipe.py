@@ -11,16 +11,18 @@ puts in force::
         when: {metric: reward/tracking_lin_vel, above: 0.7, for_iterations: 20}
         set: {reward.tracking_sigma: 0.05}
 
-``at_iteration: N`` puts the phase in force for iterations N, N+1, ...; ``when`` once the mean
-of a logged metric (``synloco.train.iteration_metrics``: ``reward/<term>``, ``train/...``) over
-the last ``for_iterations`` iterations is above (or below) the threshold, counted from the
-iteration the phase before it came into force. Phases come into force in their order; a value
-a phase sets holds until a later phase sets it again.
+``at_iteration: N`` puts the phase in force for iterations N, N+1, ...; ``when`` from the
+iteration after the mean of a logged metric (``synloco.train.iteration_metrics``:
+``reward/<term>``, ``train/...``) over its last ``for_iterations`` values is above (or below)
+the threshold, the values counted from the first iteration the phase before it was in force
+(an iteration without a finite value adds none). Phases come into force in their order; a
+value a phase sets holds until a later phase sets it again.
 
-Only the keys of :func:`settable_keys` can be set: each one has a small function that puts its
-value in force on the running objects (:class:`Running`: the env, the loss, the planner, ...)
-without rebuilding them, so the collector's trajectories, the optimiser and every robot's state
-go on. The config in force (:attr:`Recipe.config`) is the run's config with every set of the
+Only the keys of :func:`settable_keys` can be set: each one has a small function that puts
+its value in force on the running objects (:class:`Running`: the env, the loss, the
+planner, ...) in place: the env, the collector's trajectories, the optimiser and every robot's
+state go on (a reward term whose parameters change is rebuilt and swapped in where it
+stands). The config in force (:attr:`Recipe.config`) is the run's config with the sets of the
 phases in force: the loop reads its PPO and curriculum settings from it, and checkpoints store
 it, so an evaluation of a checkpoint builds the planner and env the policy trained with.
 :meth:`Recipe.state_dict` (the phases in force, the trigger's window) goes into the checkpoint,
