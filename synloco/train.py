@@ -361,18 +361,18 @@ def train(cfg: DictConfig) -> dict:
                               f"algo.iterations={algo.iterations} leaves nothing to train: algo.iterations is "
                               f"the total to reach, counted from iteration 0, so set it above {start_iter}, "
                               f"e.g. algo.iterations={start_iter + 1000} for 1000 more")
+    for note in recipe.start(ckpt.get("recipe") if ckpt else None, start_iter):  # the phases in force next
+        print(note)
+    running = Running(env, loss_module, head, planner, curriculum)
+    recipe.put_in_force(running)  # before the first reset; a resumed run trains with its phase's values
+    algo = recipe.config.algo  # the PPO settings in force (a phase may cap the noise)
     collector = Collector(env, policy, frames_per_batch=frames_per_batch,
                           total_frames=remaining * frames_per_batch, split_trajs=False)
     if ckpt is not None:  # continue the interrupted trajectories exactly
         env.base_env.set_sim_state(ckpt["env_state"])
         collector._carrier.update(TensorDict(ckpt["carrier"], batch_size=env.batch_size))
         torch.set_rng_state(ckpt["torch_rng"])
-    for note in recipe.start(ckpt.get("recipe") if ckpt else None, start_iter):  # the phases in force next
-        print(note)
     set_pushes(env.base_env.task, recipe.config, curriculum, resumed=ckpt is not None)
-    running = Running(env, loss_module, head, planner, curriculum)
-    recipe.put_in_force(running)  # on the fresh objects: a resumed run trains with its phase's values
-    algo = recipe.config.algo  # the PPO settings in force (a phase may cap the noise)
     for note in start_run_files(run_dir, start_iter):
         print(note)
 

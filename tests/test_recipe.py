@@ -335,4 +335,7 @@ def test_the_shipped_recipe_trains(tmp_path):
     hist = _history(_cfg("recipe=shipped", *TINY, "algo.iterations=2", f"run_dir={tmp_path}"))
     assert [h["train/phase"] for h in hist] == [1, 1]
     assert hist[0]["train/env.task.push_jitter_s"] == 0.0
+    # in force before the first reset: no robot's first episode drew a push shift
+    offsets = read_checkpoint(tmp_path / "checkpoint_last.pt")["env_state"]["task"]["arrays"]["push_offset"]
+    assert not offsets["__ndarray__"].any()
     assert hist[0]["train/reward.terms.swing_contact"] == 0.0 and math.isfinite(hist[0]["reward/swing_contact"])
