@@ -203,7 +203,7 @@ def warm_start(data: dict, loss_module, old_layout: dict, new_layout: dict, path
         if new[:len(old)] != old:
             raise CheckpointError(f"checkpoint {str(path)!r}: the {net}'s inputs {list(old)} are not a prefix of "
                                   f"this config's {list(new)}; a warm start can only append inputs")
-    own, src = loss_module.state_dict(), data["loss_module"]
+    own, src = network_tensors(loss_module.state_dict()), network_tensors(data["loss_module"])
     if set(own) != set(src):
         diff = sorted(set(own) ^ set(src))
         raise CheckpointError(f"checkpoint {str(path)!r} has other networks than this config "
@@ -222,7 +222,7 @@ def warm_start(data: dict, loss_module, old_layout: dict, new_layout: dict, path
             raise CheckpointError(f"checkpoint parameter {key} has shape {tuple(theirs.shape)}, the policy "
                                   f"built from this config has {tuple(mine.shape)}; a warm start can only "
                                   "widen a first layer's inputs")
-    loss_module.load_state_dict(state)
+    loss_module.load_state_dict(state, strict=False)  # the loss coefficients stay this config's
     return padded
 
 

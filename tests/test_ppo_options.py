@@ -102,3 +102,5 @@ def test_a_policy_trained_with_any_loss_options_loads_and_resume_keeps_the_confi
     T.train(cfg)
     assert float(captured["loss"].entropy_coeff) == pytest.approx(0.05)  # not the checkpoint's 0.01
     assert captured["loss"].clip_value is None
+    T.train(_cfg(*TINY, "algo.entropy_coef=0.02", f"init_from={ckpt}", f"run_dir={tmp_path / 'warm'}"))
+    assert float(captured["loss"].entropy_coeff) == pytest.approx(0.02)  # a warm start: the same

@@ -38,7 +38,7 @@ def test_experiment_composes_instantiates_and_trains(experiment, tmp_path):
     cfg = _cfg(f"+experiment={experiment}", *TINY, f"run_dir={tmp_path}")
     assert cfg.name == experiment
     planner = T.make_planner(cfg)
-    assert (planner is None) == (experiment == "ablation_no_cpg")
+    assert (planner is None) == (experiment in ("ablation_no_cpg", "anchor_legged_gym"))
     check_env_specs(T.make_env(cfg, planner, num_envs=2))
     summary = T.train(cfg)
     hist = summary["history"]

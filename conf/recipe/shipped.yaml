@@ -21,7 +21,8 @@ phases:
   # The paper's joystick range (SYNLOCO Sec. V) instead of its uniform +-1 training range: under +-1 the
   # slope of v_x on v*_x grew by about 0.01 per 250 iterations (0.074 at 2346); here from 0.08 to 0.58 in
   # 1400. The push held at its start value (+-1.8 m/s every 15 s, the env's) instead of the impulse
-  # curriculum, and a small entropy bonus.
+  # curriculum, and a small entropy bonus (asked for; the resumed chain trained on with 0.01, since a
+  # resume then loaded the checkpoint's loss coefficients over the config's).
   - name: joystick
     at_iteration: 2347
     set:
