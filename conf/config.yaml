@@ -6,7 +6,7 @@ defaults:
   - cpg: synloco
   - planner: cloned
   - reward: synloco
-  - algo: ppo_cpu
+  - algo: ppo_paper
   - curriculum: impulse
   - recipe: none      # what changes during the run, and when (conf/recipe/shipped.yaml: the shipped policy's)
   - logger: wandb_offline

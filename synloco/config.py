@@ -43,13 +43,13 @@ class PlannerConfig:
 
 @dataclass
 class PPOConfig:
-    """PPO hyper-parameters (SYNLOCO Table II; rsl_rl's adaptive learning rate)."""
+    """PPO hyper-parameters (SYNLOCO Table II; rsl_rl's adaptive learning rate): ``conf/algo/ppo_paper.yaml``."""
 
-    num_envs: int = 256
+    num_envs: int = 4096
     steps_per_env: int = 24  # rollout length per iteration
     num_minibatches: int = 4
     epochs: int = 5
-    iterations: int = 1500
+    iterations: int = 300  # a total, counted from iteration 0
     lr: float = 1.0e-3
     adaptive_lr: bool = True
     desired_kl: float = 0.01
@@ -69,9 +69,9 @@ class PPOConfig:
     # advantages per mini-batch (torchrl's), "batch" over the whole batch (rsl_rl's), "none" not at all;
     # value_clip bounds the value change per update in a clipped value loss (rsl_rl: clip_epsilon; None: off);
     # grad_clip "joint" clips the norm over actor and critic together, "separate" each network (rsl_rl's)
-    advantage_norm: str = "minibatch"
-    value_clip: Optional[float] = None
-    grad_clip: str = "joint"
+    advantage_norm: str = "batch"
+    value_clip: Optional[float] = 0.2
+    grad_clip: str = "separate"
 
 
 @dataclass

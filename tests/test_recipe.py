@@ -320,11 +320,11 @@ SECTIONS = ("env", "planner", "reward", "algo", "curriculum", "policy", "cpg")
 
 
 def test_the_shipped_recipe_is_the_chain_of_stages_at_its_iterations():
-    cfg = _cfg("recipe=shipped")
+    cfg = _cfg("recipe=shipped", "algo=ppo_cpu")
     recipe = Recipe.from_config(cfg)
     assert [p.trigger.iteration for p in recipe.phases] == [it for it, _ in CHAIN]
     for k, (iteration, overrides) in enumerate(CHAIN, 1):
-        chain = _cfg(*overrides)
+        chain = _cfg("algo=ppo_cpu", *overrides)
         in_force = recipe.config_after(k)
         for section in SECTIONS:
             assert OmegaConf.to_container(in_force[section]) == OmegaConf.to_container(chain[section]), (iteration, section)

@@ -1,16 +1,12 @@
-# PPO sized for a 2-core CPU (the README's default). The paper's values: algo=ppo_paper.
+# A small batch for quick runs: 256 robots x 24 steps = 6144 frames per iteration (4 mini-batches of
+# 1536), with torchrl's loss details (advantages normalised per mini-batch, plain value loss, one
+# gradient-norm clip over both networks). The shipped policy and results/reference/ trained with it;
+# it learns far slower per env step than the default (results/learning_efficiency/).
+defaults:
+  - ppo_paper
+  - _self_
 num_envs: 256
-steps_per_env: 24
-num_minibatches: 4
-epochs: 5
 iterations: 1500
-lr: 1.0e-3
-adaptive_lr: true
-desired_kl: 0.01
-gamma: 0.99
-lmbda: 0.95
-entropy_coef: 0.01
-clip_epsilon: 0.2
-value_coef: 1.0
-max_grad_norm: 1.0
-noise_std_max: null  # cap on the action std (None: free, as rsl_rl)
+advantage_norm: minibatch
+value_clip: null
+grad_clip: joint

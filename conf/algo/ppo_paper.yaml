@@ -1,5 +1,25 @@
-# SYNLOCO Table II: 4096 envs x 24 steps, 4 mini-batches (4096 x 6), 5 epochs, desired KL 0.01.
-defaults:
-  - ppo_cpu
-  - _self_
+# The default: SYNLOCO Table II, which is legged_gym's PPO (rsl_rl): 4096 robots x 24 steps = 98,304
+# frames per iteration, 4 mini-batches of 24,576, 5 epochs, adaptive lr with desired KL 0.01, and
+# rsl_rl's loss details (advantages normalised over the batch, clipped value loss, gradient norm
+# clipped per network). Measured on 2 cores (results/learning_efficiency/): with this batch the
+# adaptive lr runs at 1-3e-3 as in legged_gym, the no-planner anchor tracks within 7 M env steps, and
+# an iteration runs about 6.8 k env frames/s; at 256 robots the lr sits at 1-2e-4 and neither this
+# loop nor rsl_rl's learns to walk to a command in 1.8 M steps.
 num_envs: 4096
+steps_per_env: 24
+num_minibatches: 4
+epochs: 5
+iterations: 300  # 29.5 M env steps, legged_gym's flat-ground budget
+lr: 1.0e-3
+adaptive_lr: true
+desired_kl: 0.01
+gamma: 0.99
+lmbda: 0.95
+entropy_coef: 0.01
+clip_epsilon: 0.2
+value_coef: 1.0
+max_grad_norm: 1.0
+noise_std_max: null  # cap on the action std (None: free, as rsl_rl)
+advantage_norm: batch
+value_clip: 0.2
+grad_clip: separate

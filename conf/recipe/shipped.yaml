@@ -1,6 +1,6 @@
 # The shipped policy's training (synloco/assets/README.md, results/reference/) as one run of 17,000
 # iterations on the CPU preset (256 robots x 24 steps):
-#   python -m synloco.train +experiment=synloco recipe=shipped algo.iterations=17000
+#   python -m synloco.train +experiment=synloco recipe=shipped algo=ppo_cpu algo.iterations=17000
 # Each phase is one change of the chain of resumed runs it was trained in, at the iteration it was
 # made; the reason beside each value is what the run measured before and after it
 # (docs/paper_readings.md Sec. 4-6). At its last phase the values are those of conf/stage/recover.yaml

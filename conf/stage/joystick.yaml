@@ -9,6 +9,7 @@
 # action learned to overshoot the command, because noise slows the robot (results/reference/).
 defaults:
   - override /curriculum: none
+  - override /algo: ppo_cpu  # the batch the stages were measured and the shipped policy trained with
 env:
   task:
     vx_range: [0.0, 1.0]
