@@ -20,6 +20,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+if __name__ == "__main__":  # the entry point, before torch loads OpenMP (which reads it once); not on import
+    # idle OpenMP threads spin 10 k rounds before they sleep, not libgomp's 300 k: on shared cores a spinning
+    # thread takes the core from the one the others wait for (results/benchmarks/README.md)
+    os.environ.setdefault("GOMP_SPINCOUNT", "10000")
+
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
@@ -138,16 +143,37 @@ def normalize_advantage(data: TensorDict) -> None:
     data["advantage"] = (adv - adv.mean()) / (adv.std() + 1e-8)
 
 
-def make_loss(actor, critic, algo) -> ClipPPOLoss:
-    """torchrl's ``ClipPPOLoss`` with the config's clip, entropy, value and advantage settings.
+class PPOLoss(ClipPPOLoss):
+    """torchrl's ``ClipPPOLoss`` that also returns the policy's ``loc`` and ``scale`` on the mini-batch.
+
+    They are the distribution the loss itself computed, before the optimiser's step: the one
+    rsl_rl's adaptive learning rate measures the KL on (:func:`gaussian_kl`), so the update
+    needs no second actor forward pass for it.
+    """
+
+    def _log_weight(self, tensordict, adv_shape):
+        log_weight, dist, kl_approx, log_is_weight = super()._log_weight(tensordict, adv_shape)
+        self._dist = dist
+        return log_weight, dist, kl_approx, log_is_weight
+
+    def forward(self, tensordict: TensorDict) -> TensorDict:
+        losses = super().forward(tensordict)
+        normal = self.__dict__.pop("_dist").base_dist
+        losses.set("loc", normal.loc.detach())
+        losses.set("scale", normal.scale.detach())
+        return losses
+
+
+def make_loss(actor, critic, algo) -> PPOLoss:
+    """:class:`PPOLoss` (torchrl's ``ClipPPOLoss``) with the config's clip, entropy, value and advantage settings.
 
     ``algo.value_clip`` (None: plain squared error) is rsl_rl's clipped value loss;
     ``algo.advantage_norm`` "minibatch" normalises inside the loss, "batch" is done
     by :func:`normalize_advantage` before the epochs.
     """
-    return ClipPPOLoss(actor, critic, clip_epsilon=algo.clip_epsilon, entropy_coeff=algo.entropy_coef,
-                       critic_coeff=algo.value_coef, loss_critic_type="l2",
-                       normalize_advantage=algo.advantage_norm == "minibatch", clip_value=algo.value_clip)
+    return PPOLoss(actor, critic, clip_epsilon=algo.clip_epsilon, entropy_coeff=algo.entropy_coef,
+                   critic_coeff=algo.value_coef, loss_critic_type="l2",
+                   normalize_advantage=algo.advantage_norm == "minibatch", clip_value=algo.value_clip)
 
 
 def clip_gradients(actor, critic, algo) -> None:
@@ -267,7 +293,7 @@ def progress_fields(metrics: dict, frames_per_s: float) -> dict[str, str]:
       (``reward/tracking_lin_vel``);
     - ``resp``: the command response, the slope of v_x on v*_x over the batch: 1 follows the
       command, 0 ignores it (``train/vx_command_slope``);
-    - ``fps``: env frames per second over collection and update.
+    - ``fps``: env frames per second over the whole iteration (``time/iteration_s``).
 
     ``ret`` and ``len`` stay ``-`` until the first episodes end (the first 20 s of simulated time
     without a fall), ``resp`` while the command does not vary.
@@ -385,15 +411,17 @@ def train(cfg: DictConfig) -> dict:
     if not resumes_last(cfg.resume, run_dir):  # so that a run stopped at any moment leaves a checkpoint to resume
         save_checkpoint(run_dir / "checkpoint_last.pt", recipe.config, env, loss_module, optim, lr, start_iter,
                         frames, curriculum, collector, recipe)
+    torch.set_num_threads(1)  # collection: the actor's small batches leave both cores to MuJoCo's threads
     t_last = time.perf_counter()
     for it, data in enumerate(collector, start=start_iter + 1):
         t_collect = time.perf_counter() - t_last
+        torch.set_num_threads(cfg.torch_threads)  # advantage and update: large batches
         # ---- advantage ------------------------------------------------------
         with torch.no_grad():
             gae(data)
             if algo.advantage_norm == "batch":
                 normalize_advantage(data)
-        flat = data.reshape(-1)
+        flat = data.exclude("next").reshape(-1)  # the loss reads no "next" entry: mini-batches leave them out
         # ---- PPO update -----------------------------------------------------
         t0 = time.perf_counter()
         stats = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "kl": 0.0, "lr_mean": 0.0}
@@ -406,9 +434,8 @@ def train(cfg: DictConfig) -> dict:
                 optim.zero_grad()
                 loss.backward()
                 clip_gradients(actor, critic, algo)
-                with torch.no_grad():
-                    new = actor.get_dist(mb.copy()).base_dist
-                    kl = float(gaussian_kl(mb["loc"], mb["scale"], new.loc, new.scale).mean())
+                with torch.no_grad():  # to the collecting policy, from the loss's own forward pass
+                    kl = float(gaussian_kl(mb["loc"], mb["scale"], losses["loc"], losses["scale"]).mean())
                 if algo.adaptive_lr:
                     lr = adapt_lr(lr, kl, algo)
                     for g in optim.param_groups:
@@ -435,7 +462,8 @@ def train(cfg: DictConfig) -> dict:
             "train/push_interval_s": env.base_env.task.push_steps * env.base_env.task.dt,
             "train/push_max_vel": env.base_env.task.push_max_vel, "time/collect_fps": frames_per_batch / t_collect,
             "time/update_fps": frames_per_batch * algo.epochs / t_update,
-            "time/iteration_s": t_collect + t_update, "train/frames": frames, "train/iteration": it})
+            "time/iteration_s": time.perf_counter() - t_last,  # wall: collection, advantage, update, metrics
+            "train/frames": frames, "train/iteration": it})
         metrics.update(recipe.metrics())  # train/phase and the recipe's values in force in this iteration
         notes = recipe.step(it, metrics, running)  # the phases due next, put in force on the running objects
         if notes:
@@ -446,7 +474,7 @@ def train(cfg: DictConfig) -> dict:
         if it % cfg.logger.log_every == 0:
             logger.log_metrics(metrics, step=frames)
         _write_jsonl(run_dir / "metrics.jsonl", metrics)
-        progress.set_postfix(progress_fields(metrics, frames_per_batch / (t_collect + t_update)))
+        progress.set_postfix(progress_fields(metrics, frames_per_batch / metrics["time/iteration_s"]))
         progress.update(1)
         periodic = cfg.checkpoint_every and it % cfg.checkpoint_every == 0
         if periodic or it == algo.iterations or stop.requested:
@@ -458,7 +486,9 @@ def train(cfg: DictConfig) -> dict:
         if stop.requested:
             progress.write(f"stopped at iteration {it}; resume={run_dir / 'checkpoint_last.pt'} continues exactly")
             break
+        torch.set_num_threads(1)
         t_last = time.perf_counter()
+    torch.set_num_threads(cfg.torch_threads)
     stop.restore()
     progress.close()
     collector.shutdown()
