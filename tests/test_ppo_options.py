@@ -88,9 +88,10 @@ def test_a_policy_trained_with_any_loss_options_loads_and_resume_keeps_the_confi
     from synloco.policy_io import load_policy
 
     run = tmp_path / "run"
-    ckpt = T.train(_cfg(*TINY, "algo.value_clip=0.2", "algo.entropy_coef=0.01", f"run_dir={run}"))["checkpoint"]
-    assert load_policy(ckpt).iteration == 2  # the evaluation's loss has no clip_value: only networks count
-    cfg = _cfg(*TINY, "algo.iterations=3", "algo.entropy_coef=0.05", f"resume={ckpt}", f"run_dir={run}")
+    ckpt = T.train(_cfg(*TINY, "algo.value_clip=0.3", "algo.entropy_coef=0.01", f"run_dir={run}"))["checkpoint"]
+    assert load_policy(ckpt).iteration == 2  # the evaluation's loss has no clip_value 0.3: only networks count
+    cfg = _cfg(*TINY, "algo.iterations=3", "algo.entropy_coef=0.05", "algo.value_clip=null", f"resume={ckpt}",
+               f"run_dir={run}")
     captured = {}
     real = T.make_loss
 

@@ -307,7 +307,7 @@ def test_sigterm_finishes_the_iteration_and_checkpoints(tmp_path):
 def test_warm_start_adds_an_input_without_changing_the_policy(tiny_policy, tmp_path):
     """init_from: the synloco networks start a synloco_linvel run; the new velocity inputs start at
     zero weight, so the actor's mean is the checkpoint's whatever the velocity."""
-    from synloco.checkpoint import read_checkpoint, warm_start
+    from synloco.checkpoint import load_networks, read_checkpoint, warm_start
     from synloco.modules.policy import POLICY_INPUT, input_layout, make_actor_critic
 
     src = tiny_policy("synloco")
@@ -323,7 +323,7 @@ def test_warm_start_adds_an_input_without_changing_the_policy(tiny_policy, tmp_p
     old_env = T.make_env(old_cfg, planner, num_envs=2)
     _, old_actor, old_critic = make_actor_critic(old_env, policy_config(old_cfg.policy), planner)
     old_loss = T.ClipPPOLoss(old_actor, old_critic)
-    old_loss.load_state_dict(read_checkpoint(src)["loss_module"])
+    load_networks(read_checkpoint(src), old_loss, src)
     td = actor(env.reset())
     td2 = td.clone()
     td2["base_lin_vel"] = td2["base_lin_vel"] + torch.tensor([1.0, -2.0, 0.5])
