@@ -10,11 +10,12 @@ from tensordict import TensorDict
 from torch import nn
 
 import synloco.train as T
+from conftest import TINY as SMALLEST
 
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
-TINY = ["algo.num_envs=8", "algo.steps_per_env=8", "algo.num_minibatches=2", "algo.epochs=2",
-        "algo.iterations=2", "logger.mode=disabled", "logger.progress=false", "torch_threads=1",
-        "env.nthread=1", "checkpoint_every=0"]
+#: conftest's smallest run, with two epochs (the adaptive lr then sees a KL above 0) and two iterations
+TINY = [o for o in SMALLEST if not o.startswith(("algo.epochs=", "algo.iterations="))] + \
+    ["algo.epochs=2", "algo.iterations=2"]
 
 
 def _cfg(*overrides):

@@ -42,9 +42,9 @@ def test_no_large_file_is_tracked_outside_the_assets():
 
 
 def test_no_reference_to_development_periods_or_missing_documents():
-    """README, results, code, configs and docstrings speak to users: no "session 9", "stage 8", "issue 8",
-    "#8", "the previous default", and no SPEC.md / DESIGN.md, which users do not have
-    (docs/paper_readings.md holds the paper's readings)."""
+    """README, results, code, configs and docstrings speak to users: none of the patterns in FORBIDDEN
+    (numbered development periods, work items, references to documents users do not have;
+    docs/paper_readings.md holds the paper's readings)."""
     this = Path(__file__).resolve().relative_to(REPO).as_posix()
     hits = []
     for path in tracked_files():
