@@ -64,11 +64,24 @@ def run(loop: str, seed: int, iterations: int, overrides: list[str], out: Path) 
         bar = tqdm(total=iterations, desc=f"rsl_rl s{seed}", unit="it", dynamic_ncols=True)
         history = train_rsl_rl(cfg, on_iteration=lambda m: bar.update(1))
         bar.close()
+    write_metrics(path, history)
+    return history
+
+
+def write_metrics(path: Path, history: list[dict]) -> None:
+    """One JSON line per iteration (non-finite values as null), as :func:`load` reads them."""
     with open(path, "w") as f:
         for m in history:
             f.write(json.dumps({k: (None if isinstance(v, float) and not math.isfinite(v) else v)
                                 for k, v in m.items()}) + "\n")
-    return history
+
+
+def write_summary(table: dict, out: Path, tool: str, argv, replot: bool) -> None:
+    """``<out>/summary.json``: ``table`` and the command that made its runs (a replot keeps the file's)."""
+    summary = out / "summary.json"
+    made_by = json.loads(summary.read_text()).get("command") if replot and summary.is_file() else None
+    table["command"] = made_by or f"python benchmarks/{tool} " + " ".join(sys.argv[1:] if argv is None else argv)
+    summary.write_text(json.dumps(table, indent=1))
 
 
 def load(path: Path) -> list[dict]:
@@ -196,11 +209,7 @@ def main(argv=None) -> dict:
             for loop in args.loops:
                 runs[(loop, seed)] = run(loop, seed, args.iterations, overrides, args.out)
     table = summarise(runs, args.criteria, args.window)
-    summary = args.out / "summary.json"
-    made_by = json.loads(summary.read_text()).get("command") if args.replot and summary.is_file() else None
-    table["command"] = made_by or "python benchmarks/learning_efficiency.py " + " ".join(
-        sys.argv[1:] if argv is None else argv)
-    summary.write_text(json.dumps(table, indent=1))
+    write_summary(table, args.out, "learning_efficiency.py", argv, args.replot)
     plot(runs, args.out / "learning_efficiency.png", args.window)
     print(report(table))
     print(f"figure: {args.out / 'learning_efficiency.png'}")

@@ -1,8 +1,9 @@
 """End-to-end training throughput against raw MuJoCo physics, in one process.
 
-Runs ``synloco.train.train`` for a few iterations at the CPU preset (``algo=ppo_cpu``,
-256 robots x 24 steps, unless an ``algo=`` override names another; logger off; the
-first two iterations are warm-up, the rest measured) and, in the same process, raw
+Runs ``synloco.train.train`` for a few iterations at the default preset (``algo=ppo_paper``,
+4096 robots x 24 steps, ``algo.precision=auto``, unless overrides name others, e.g.
+``algo=ppo_cpu`` or ``algo.precision=float32``; logger off; the first two iterations are
+warm-up, the rest measured) and, in the same process, raw
 ``mujoco.batch`` stepping of the same model, N and ``env.nthread``
 (``benchmarks/env_throughput.py``'s (a): a trot plus random residuals written straight
 into ``ctrl``, no task, no torch).
@@ -43,6 +44,7 @@ from hydra import compose, initialize_config_dir  # noqa: E402
 
 import synloco.train as T  # noqa: E402
 from synloco.config import model_config  # noqa: E402
+from synloco.modules.policy import resolve_precision  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from env_throughput import RawRunner  # noqa: E402
@@ -246,8 +248,6 @@ def main() -> None:
     p.add_argument("--breakdown", action="store_true", help="also time each part (a second, instrumented run)")
     p.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. torch_threads=1 env.nthread=1 algo=ppo_paper")
     args = p.parse_args()
-    if not any(o.startswith("algo=") for o in args.overrides):
-        args.overrides = ["algo=ppo_cpu", *args.overrides]
     run, seconds = run_training(args.iterations, args.overrides)
     cfg, hist = run["cfg"], run["hist"]
     raw = raw_physics_rate(cfg)
@@ -258,6 +258,7 @@ def main() -> None:
     it_s = float(np.median(seconds))
     e2e = frames / it_s
     print(f"preset: num_envs={a.num_envs} steps_per_env={a.steps_per_env} epochs={a.epochs} "
+          f"precision={a.precision} ({resolve_precision(a.precision)}) "
           f"minibatches={a.num_minibatches} torch_threads={cfg.torch_threads} env.nthread={cfg.env.nthread} "
           f"contact={cfg.env.model.contact} GOMP_SPINCOUNT={os.environ.get('GOMP_SPINCOUNT')} "
           f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')}")

@@ -62,9 +62,12 @@ scenarios: null         # e.g. [training_pushes]: only these robustness scenario
 friction_sweep: [0.3, 0.5, 0.8, 1.25]  # foot friction; task.randomize off so it holds
 friction_vx: 0.5        # m/s
 
-joystick:               # v*_x = vx_max (1 - cos(2 pi t / vx_period_s)) / 2, w*_z = wz_max sin(2 pi t / wz_period_s)
+joystick:               # v*_x = vx_max (1 - cos(2 pi t / vx_period_s)) / 2, v*_y = vy_max sin(2 pi t / vy_period_s),
+                        # w*_z = wz_max sin(2 pi t / wz_period_s)
   vx_max: 1.0           # m/s
   vx_period_s: 10.0
+  vy_max: 0.5           # m/s; 0: the paper's joystick (forward and yaw only)
+  vy_period_s: 13.0
   wz_max: 1.0           # rad/s
   wz_period_s: 7.0
 

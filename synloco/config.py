@@ -17,7 +17,7 @@ from omegaconf import MISSING
 from synloco.envs.go1_model import ModelConfig
 from synloco.envs.task import TaskConfig
 from synloco.guards import check_train_config
-from synloco.modules.policy import PolicyConfig
+from synloco.modules.policy import PRECISION_CHOICES, PolicyConfig
 
 PLANNER_INITS = ("cloned", "default_pose")
 
@@ -72,6 +72,10 @@ class PPOConfig:
     advantage_norm: str = "batch"
     value_clip: Optional[float] = 0.2
     grad_clip: str = "separate"
+    # the dtype of the networks' hidden layers in collection and update (synloco.modules.policy.MLP):
+    # float32, bfloat16 (float32 weights, gradients and outputs; several times faster on CPUs with AMX),
+    # or auto: bfloat16 where the CPU multiplies it in hardware, else float32 (a run records which)
+    precision: str = "auto"
 
 
 @dataclass
@@ -173,6 +177,9 @@ def validate(cfg) -> None:
     for key, choices in (("advantage_norm", ("batch", "minibatch", "none")), ("grad_clip", ("joint", "separate"))):
         if cfg.algo.get(key, choices[0]) not in choices:
             raise ValueError(f"Unknown algo.{key} {cfg.algo.get(key)!r}; valid choices: {list(choices)}")
+    if cfg.algo.get("precision", "float32") not in PRECISION_CHOICES:
+        raise ValueError(f"Unknown algo.precision {cfg.algo.get('precision')!r}; "
+                         f"valid choices: {list(PRECISION_CHOICES)}")
     clip = cfg.algo.get("value_clip")
     if clip is not None and not clip > 0:
         raise ValueError(f"algo.value_clip must be > 0 or null, got {clip!r}")

@@ -16,7 +16,8 @@ unless a protocol says otherwise:
   pushes, and the ``menagerie`` contact preset (sim-to-sim): survival rate,
   the forward speed achieved (mean, fraction of the command, tracking error)
   and the heading change over the run;
-- ``joystick``: smooth time-varying v*_x in [0, 1] m/s and w*_z in [-1, 1] rad/s.
+- ``joystick``: smooth time-varying v*_x in [0, 1] m/s, v*_y in [-0.5, 0.5] m/s and w*_z in
+  [-1, 1] rad/s, all three channels at once (the paper drives v*_x and w*_z; ``joystick.vy_max=0``).
 
 The "varying" column of the trunk table pools the ramp and joystick runs.
 
@@ -91,10 +92,13 @@ class Scenario:
 
 @dataclass
 class Joystick:
-    """Smooth driving commands: v*_x = vx_max (1 - cos(2 pi t / vx_period)) / 2, w*_z = wz_max sin(2 pi t / wz_period)."""
+    """Smooth driving commands: v*_x = vx_max (1 - cos(2 pi t / vx_period)) / 2,
+    v*_y = vy_max sin(2 pi t / vy_period), w*_z = wz_max sin(2 pi t / wz_period)."""
 
     vx_max: float = 1.0  # m/s
     vx_period_s: float = 10.0
+    vy_max: float = 0.5  # m/s; 0: the paper's protocol (forward and yaw only)
+    vy_period_s: float = 13.0
     wz_max: float = 1.0  # rad/s
     wz_period_s: float = 7.0
 
@@ -330,6 +334,17 @@ def forward_tracking(r: Rollout) -> dict[str, float]:
     return M.tracking_stats(r.lin_vel[..., 0][v], r.commands[..., 0][v])
 
 
+def yaw_drift(r: Rollout) -> float:
+    """Asked to walk straight (w*_z = 0): each robot's mean w_z over its alive samples, in absolute
+    value, averaged over robots [rad/s]; nan if none is alive."""
+    alive = r.alive.astype(np.float64)
+    n = alive.sum(0)
+    if not (n > 0).any():
+        return NAN
+    mean_wz = (r.ang_vel[..., 2] * alive).sum(0)[n > 0] / n[n > 0]
+    return float(np.abs(mean_wz).mean())
+
+
 def robot_gait(r: Rollout, i: int) -> dict[str, Any] | None:
     """Gait and foot metrics of robot ``i`` over its alive samples; None under two gait cycles' worth (1.3 s)."""
     n = int(r.alive_steps()[i])
@@ -444,7 +459,7 @@ def fixed_protocol(ctx: Context) -> dict:
     for j, v in enumerate(speeds):
         rv = r.select(slice(j * n, (j + 1) * n))
         results[f"{v:g}"] = {"survival_rate": M.survival_rate(~rv.alive), "trunk": trunk_stats(rv),
-                             "tracking": forward_tracking(rv), "gait": gait_summary(rv)}
+                             "tracking": forward_tracking(rv), "yaw_drift": yaw_drift(rv), "gait": gait_summary(rv)}
         if cfg.plots:
             images += _foot_plots(ctx, rv, v, is_gait_speed=math.isclose(v, cfg.gait_plot_speed))
     _fixed_sections(ctx, results, images)
@@ -473,14 +488,16 @@ def _foot_plots(ctx: Context, r: Rollout, v: float, is_gait_speed: bool) -> list
 
 def _fixed_sections(ctx: Context, results: dict, images: list) -> None:
     d = ctx.d
-    header = ["command (m/s)", "survival", "v_x mean (m/s)", "v_x abs. error (m/s)", "gait (robots)", "freq (Hz)",
+    header = ["command (m/s)", "survival", "v_x mean (m/s)", "v_x abs. error (m/s)", "yaw drift (rad/s)",
+              "gait (robots)", "freq (Hz)",
               "duty factor", "diag corr", "adj corr", "clearance front/rear (cm)", "step length (m)",
               "stance slip (cm)"]
     rows = []
     for v, res in results.items():
         g, t = res["gait"], res["tracking"]
         counts = ", ".join(f"{k} {c}" for k, c in g["gait_counts"].items()) or "/"
-        rows.append([v, f"{res['survival_rate']:.0%}", t["mean"], t["mae"], counts, g.get("frequency_hz", NAN),
+        rows.append([v, f"{res['survival_rate']:.0%}", t["mean"], t["mae"], res["yaw_drift"], counts,
+                     g.get("frequency_hz", NAN),
                      _nanmean(g["duty_factor"]).item() if "duty_factor" in g else NAN,
                      g.get("diagonal_correlation", NAN), g.get("adjacent_correlation", NAN),
                      f"{_fmt(100 * g.get('clearance_front_m', NAN), 1)} / {_fmt(100 * g.get('clearance_rear_m', NAN), 1)}",
@@ -490,7 +507,8 @@ def _fixed_sections(ctx: Context, results: dict, images: list) -> None:
         f"{ctx.cfg.num_robots} robots per command, {d.fixed:g} s each, the first {d.discard:g} s dropped. "
         "Paper (real Go1): a trot (diagonal feet in phase, adjacent in antiphase) at about 1.5 Hz, "
         "duty factor > 0.5, foot clearance about 7 cm front and 4 cm rear at every speed, step length "
-        "growing with speed, the stance foot fixed on the ground. Gait metrics are per robot over its "
+        "growing with speed, the stance foot fixed on the ground. The yaw drift is each robot's mean w_z "
+        "(the command is 0) in absolute value, averaged over robots. Gait metrics are per robot over its "
         "alive samples (at least 1.3 s), then averaged.",
         tables=[markdown_table(header, rows)], images=images))
 
@@ -602,11 +620,13 @@ def _short(v) -> str:
 
 
 def joystick_command(t, cfg: Joystick) -> np.ndarray:
-    """(T, 3) smooth driving commands at times ``t`` [s]: v*_x in [0, vx_max], w*_z in [-wz_max, wz_max]."""
+    """(T, 3) smooth driving commands at times ``t`` [s]: v*_x in [0, vx_max], v*_y in [-vy_max, vy_max],
+    w*_z in [-wz_max, wz_max]; periods without a common divisor, so the channels meet in every combination."""
     t = np.asarray(t, dtype=np.float64)
     vx = 0.5 * cfg.vx_max * (1.0 - np.cos(2.0 * np.pi * t / cfg.vx_period_s))
+    vy = cfg.vy_max * np.sin(2.0 * np.pi * t / cfg.vy_period_s)
     wz = cfg.wz_max * np.sin(2.0 * np.pi * t / cfg.wz_period_s)
-    return np.stack([vx, np.zeros_like(t), wz], axis=-1)
+    return np.stack([vx, vy, wz], axis=-1)
 
 
 def joystick_protocol(ctx: Context) -> dict:
@@ -619,16 +639,18 @@ def joystick_protocol(ctx: Context) -> dict:
     ctx.varying.append(r)
     v = r.alive
     out = {"survival_rate": M.survival_rate(~r.alive), "vx": forward_tracking(r)}
-    out["wz"] = M.tracking_stats(r.ang_vel[..., 2][v], r.commands[..., 2][v]) if v.any() else \
-        {"mean": NAN, "std": NAN, "mae": NAN, "rmse": NAN}
+    nan = {"mean": NAN, "std": NAN, "mae": NAN, "rmse": NAN}
+    out["vy"] = M.tracking_stats(r.lin_vel[..., 1][v], r.commands[..., 1][v]) if v.any() else nan
+    out["wz"] = M.tracking_stats(r.ang_vel[..., 2][v], r.commands[..., 2][v]) if v.any() else nan
     images = []
     if ctx.cfg.plots and r.survived.any():
         images.append(plot_joystick(r.select(r.survived), ctx.out / "joystick.png"))
     ctx.sections.append(Section(
         "Joystick driving",
-        f"v*_x = {js.vx_max:g} (1 - cos(2 pi t / {js.vx_period_s:g} s)) / 2, w*_z = {js.wz_max:g} sin(2 pi t / "
-        f"{js.wz_period_s:g} s), {d.joystick:g} s, {n} robots. Survival {out['survival_rate']:.0%}; "
-        f"mean |v*_x - v_x| {_fmt(out['vx']['mae'])} m/s, mean |w*_z - w_z| {_fmt(out['wz']['mae'])} rad/s.",
+        f"v*_x = {js.vx_max:g} (1 - cos(2 pi t / {js.vx_period_s:g} s)) / 2, v*_y = {js.vy_max:g} sin(2 pi t / "
+        f"{js.vy_period_s:g} s), w*_z = {js.wz_max:g} sin(2 pi t / {js.wz_period_s:g} s), {d.joystick:g} s, "
+        f"{n} robots. Survival {out['survival_rate']:.0%}; mean |v*_x - v_x| {_fmt(out['vx']['mae'])} m/s, "
+        f"mean |v*_y - v_y| {_fmt(out['vy']['mae'])} m/s, mean |w*_z - w_z| {_fmt(out['wz']['mae'])} rad/s.",
         images=images))
     return out
 
@@ -775,7 +797,7 @@ def protocol_lines(name: str, m: dict) -> list[str]:
                 for sc, res in m.items()]
     if name == "joystick":
         return [f"joystick: survival {_pct(m['survival_rate'])}, |v*x-vx| {_fmt(m['vx']['mae'])} m/s, "
-                f"|w*z-wz| {_fmt(m['wz']['mae'])} rad/s"]
+                f"|v*y-vy| {_fmt(m['vy']['mae'])} m/s, |w*z-wz| {_fmt(m['wz']['mae'])} rad/s"]
     return []
 
 

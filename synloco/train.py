@@ -42,7 +42,8 @@ from synloco.envs.batched import Go1Env
 from synloco.guards import check_update
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.planner import GaitPlanner, load_planner
-from synloco.modules.policy import GaussianHead, input_layout, make_actor_critic
+from synloco.modules.policy import (GaussianHead, input_layout, make_actor_critic, resolve_precision,
+                                     set_precision)
 from synloco.recipe import Recipe, Running
 from synloco.rewards import RewardComposer, make_reward_transform
 from synloco.rundir import claim_run_dir, resumes_last, start_run_files
@@ -350,6 +351,9 @@ def set_pushes(task, cfg: DictConfig, curriculum: ImpulseCurriculum, resumed: bo
 def train(cfg: DictConfig) -> dict:
     """Train one residual policy for ``cfg.algo.iterations`` iterations; returns a summary."""
     validate(cfg)
+    if cfg.algo.get("precision") == "auto":  # the run's config.yaml and checkpoints record what it computed in
+        cfg.algo.precision = resolve_precision("auto")
+        print(f"algo.precision=auto: the networks' hidden layers compute in {cfg.algo.precision}")
     recipe = Recipe.from_config(cfg)  # every phase checked before anything is built
     torch.set_num_threads(cfg.torch_threads)
     torch.manual_seed(cfg.seed)
@@ -363,8 +367,12 @@ def train(cfg: DictConfig) -> dict:
     planner = make_planner(cfg)
     env = make_env(cfg, planner, extra_terms=recipe.reward_terms)
     policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
+    for net in (actor, critic):  # the collector's policy holds the same actor
+        set_precision(net, algo.get("precision", "float32"))
     loss_module = make_loss(actor, critic, algo)
-    gae = GAE(gamma=algo.gamma, lmbda=algo.lmbda, value_network=critic, average_gae=False)
+    # deactivate_vmap: the critic on the batch and on its "next" as two plain calls (torch.vmap over
+    # the two is slower on CPU, the more so in bfloat16: 0.90 against 0.40 s at 98,304 frames)
+    gae = GAE(gamma=algo.gamma, lmbda=algo.lmbda, value_network=critic, average_gae=False, deactivate_vmap=True)
     optim = torch.optim.Adam(loss_module.parameters(), lr=algo.lr)
     lr = algo.lr
     curriculum = ImpulseCurriculum(cfg.curriculum.start_interval_s, cfg.curriculum.start_max_vel)

@@ -149,16 +149,21 @@ def test_every_protocol_quick(checkpoint, tmp_path):
     for res in m["robustness"].values():
         assert 0.0 <= res["survival_rate"] <= 1.0
         assert res["tracking_error"] is None or math.isfinite(res["tracking_error"])
-    assert set(m["joystick"]) >= {"survival_rate", "vx", "wz"}
+    assert set(m["joystick"]) >= {"survival_rate", "vx", "vy", "wz"}
     assert "## Robustness" in (tmp_path / "report.md").read_text()
 
 
-def test_joystick_commands_stay_in_the_paper_ranges():
-    t = np.linspace(0.0, 30.0, 1501)
+def test_joystick_commands_drive_all_three_channels_within_their_ranges():
+    t = np.linspace(0.0, 91.0, 9101)
     c = E.joystick_command(t, E.Joystick())
     assert c[0].tolist() == [0.0, 0.0, 0.0]
     assert c[:, 0].min() >= 0.0 and c[:, 0].max() == pytest.approx(1.0, abs=1e-3)
+    assert c[:, 1].min() == pytest.approx(-0.5, abs=1e-3) and c[:, 1].max() == pytest.approx(0.5, abs=1e-3)
     assert c[:, 2].min() == pytest.approx(-1.0, abs=1e-3) and c[:, 2].max() == pytest.approx(1.0, abs=1e-3)
+    # at t = 13/4 s: v*_y at its maximum, v*_x = (1 - cos(2 pi 3.25 / 10)) / 2, w*_z = sin(2 pi 3.25 / 7)
+    assert E.joystick_command([3.25], E.Joystick())[0] == pytest.approx(
+        [0.5 * (1 - np.cos(0.65 * np.pi)), 0.5, np.sin(6.5 * np.pi / 7)])
+    assert not E.joystick_command(t, E.Joystick(vy_max=0.0))[:, 1].any()  # the paper's: forward and yaw
 
 
 def test_user_outputs_default_to_the_ignored_outputs_folder():
@@ -228,3 +233,20 @@ def test_shipped_policy_trots_and_follows_forward_commands():
         assert g["clearance_rear_m"] > 0.03
     for v in (0.25, 0.75):
         assert r.lin_vel[:, speeds == v, 0].mean() == pytest.approx(v, rel=0.10)
+
+
+def test_yaw_drift_by_hand():
+    T_, N = 4, 3
+    z = np.zeros((T_, N))
+    ang = np.zeros((T_, N, 3))
+    ang[:, 0, 2] = [0.1, 0.1, 0.1, 0.1]     # a steady turn left: 0.1
+    ang[:, 1, 2] = [-0.2, 0.2, -0.2, 0.2]   # wobbles, no net turn: 0
+    ang[:, 2, 2] = [-0.3, -0.3, 5.0, 5.0]   # turns right, then falls: only its alive samples, 0.3
+    alive = np.ones((T_, N), bool)
+    alive[2:, 2] = False
+    r = E.Rollout(dt=0.02, commands=np.zeros((T_, N, 3)), lin_vel=np.zeros((T_, N, 3)), ang_vel=ang, height=z,
+                  pitch=z, roll=z, contact=np.zeros((T_, N, 4), bool), foot_w=np.zeros((T_, N, 4, 3)),
+                  foot_b=np.zeros((T_, N, 4, 3)), foot_des_b=np.zeros((T_, N, 4, 3)), alive=alive,
+                  survived=alive[-1])
+    assert E.yaw_drift(r) == pytest.approx((0.1 + 0.0 + 0.3) / 3)
+    assert math.isnan(E.yaw_drift(r.select([2]).after(0.06)))  # nothing alive after its fall

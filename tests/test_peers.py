@@ -1,6 +1,7 @@
 """rsl_rl's PPO on synloco's env (synloco.peers.rsl_rl) and the learning-efficiency benchmark's arithmetic."""
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import pytest
@@ -113,3 +114,36 @@ def test_no_ratio_when_neither_loop_reaches_the_criterion_and_gzip_logs_replot(t
     table = b.main(["--replot", "--out", str(tmp_path), "--criteria", "0.5", "--window", "2"])
     assert set(table["runs"]) == {"synloco_s3", "rsl_rl_s3"} and table["command"] == "the command that made it"
     assert (tmp_path / "learning_efficiency.png").stat().st_size > 10_000
+
+
+def _precision_bench():
+    sys.path.insert(0, str(REPO / "benchmarks"))
+    spec = importlib.util.spec_from_file_location("precision_bench", REPO / "benchmarks" / "precision.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_precision_summary_by_hand_and_replot(tmp_path):
+    import json
+
+    b = _precision_bench()
+
+    def hist(err, seconds):  # 3 iterations; the last window (2) averages the last two errors
+        return [{"train/lin_vel_error": e, "train/ang_vel_error": 0.5, "train/vx_command_slope": 0.1,
+                 "train/action_std": 1.0, "time/iteration_s": seconds, "train/frames": 100 * (i + 1)}
+                for i, e in enumerate(err)]
+
+    runs = {("float32", 0): hist([0.9, 0.6, 0.4], 17.0), ("float32", 1): hist([0.9, 0.7, 0.5], 17.0),
+            ("bfloat16", 0): hist([0.9, 0.5, 0.5], 12.0), ("bfloat16", 1): hist([0.9, 0.8, 0.6], 12.0)}
+    table = b.summarise(runs, 2)
+    c = table["compare"]["train/lin_vel_error"]
+    assert c["float32"] == pytest.approx([0.5, 0.6]) and c["bfloat16"] == pytest.approx([0.5, 0.7])
+    assert c["gap"] == pytest.approx(0.05) and c["seed_spread"] == pytest.approx(0.2)
+    assert table["compare"]["time/iteration_s"]["gap"] == pytest.approx(-5.0)
+    for (p, s), h in runs.items():
+        (tmp_path / f"metrics_{p}_s{s}.jsonl").write_text("\n".join(json.dumps(x) for x in h))
+    table = b.main(["--replot", "--out", str(tmp_path), "--window", "2"])
+    assert set(table["runs"]) == {"float32_s0", "float32_s1", "bfloat16_s0", "bfloat16_s1"}
+    assert "bfloat16 - float32 = +0.050" in b.report(table)
+    assert (tmp_path / "precision.png").stat().st_size > 10_000

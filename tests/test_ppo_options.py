@@ -106,3 +106,55 @@ def test_a_policy_trained_with_any_loss_options_loads_and_resume_keeps_the_confi
     assert captured["loss"].clip_value is None
     T.train(_cfg(*TINY, "algo.entropy_coef=0.02", f"init_from={ckpt}", f"run_dir={tmp_path / 'warm'}"))
     assert float(captured["loss"].entropy_coeff) == pytest.approx(0.02)  # a warm start: the same
+
+
+# ---- algo.precision: the hidden layers in bfloat16 ---------------------------------------------
+def _pair():
+    from torchrl.modules import MLP as TorchRLMLP
+
+    from synloco.modules.policy import MLP
+    torch.manual_seed(0)
+    ours, theirs = MLP(out_features=3, num_cells=[64, 32], activation_class=nn.ELU), \
+        TorchRLMLP(out_features=3, num_cells=[64, 32], activation_class=nn.ELU)
+    x = torch.randn(256, 10)
+    ours(x), theirs(x)  # materialise the lazy first layers
+    theirs.load_state_dict(ours.state_dict())  # the same parameter names: checkpoints do not depend on precision
+    return ours, theirs, x
+
+
+def test_float32_mlp_is_torchrls_bit_for_bit_and_bfloat16_stays_close_in_float32_output():
+    from synloco.modules.policy import set_precision
+    ours, theirs, x = _pair()
+    assert torch.equal(ours(x), theirs(x))
+    set_precision(ours, "bfloat16")
+    y = ours(x)
+    assert y.dtype == torch.float32  # the output layer computes in float32
+    assert not torch.equal(y, theirs(x))  # the hidden layers did run in bfloat16
+    err = (y - theirs(x)).abs().max() / theirs(x).abs().max()
+    assert err < 3e-2  # bfloat16 keeps 8 bits of mantissa: about 0.4 % per rounding
+    y.sum().backward()
+    assert all(p.grad is not None and p.grad.dtype == torch.float32 for p in ours.parameters())
+    set_precision(ours, "float32")
+    assert torch.equal(ours(x), theirs(x))
+    with pytest.raises(ValueError, match="float16.*valid choices"):
+        set_precision(ours, "float16")
+
+
+def test_bfloat16_training_is_deterministic_under_a_seed_and_refuses_unknown_precisions(tmp_path):
+    runs = [T.train(_cfg(*TINY, "algo.precision=bfloat16", f"run_dir={tmp_path / str(i)}"))["history"]
+            for i in range(2)]
+    keys = ("train/loss_objective", "train/loss_critic", "train/kl", "reward/total_per_step")
+    assert [[h[k] for k in keys] for h in runs[0]] == [[h[k] for k in keys] for h in runs[1]]
+    f32 = T.train(_cfg(*TINY, "algo.precision=float32", f"run_dir={tmp_path / 'f32'}"))["history"]
+    assert f32[-1]["train/loss_critic"] != runs[0][-1]["train/loss_critic"]  # the update did compute in bfloat16
+    with pytest.raises(ValueError, match="algo.precision"):
+        T.train(_cfg(*TINY, "algo.precision=half", f"run_dir={tmp_path / 'bad'}"))
+
+
+def test_auto_precision_follows_the_cpu_and_the_run_records_what_it_used(tmp_path):
+    from synloco.modules.policy import native_bfloat16, resolve_precision
+    assert resolve_precision("auto") == ("bfloat16" if native_bfloat16() else "float32")
+    assert resolve_precision("float32") == "float32" and resolve_precision("bfloat16") == "bfloat16"
+    T.train(_cfg(*TINY, "algo.iterations=1", "algo.precision=auto", f"run_dir={tmp_path}"))
+    written = OmegaConf.load(tmp_path / "config.yaml").algo.precision
+    assert written == resolve_precision("auto")  # not "auto": a resume elsewhere computes as this run did

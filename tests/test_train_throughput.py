@@ -16,7 +16,7 @@ from synloco.modules.policy import make_actor_critic
 CONF = str(Path(__file__).resolve().parents[1] / "conf")
 SHORT = ["algo=ppo_cpu", "algo.num_envs=8", "algo.steps_per_env=8", "algo.num_minibatches=2", "algo.epochs=2",
          "algo.iterations=3", "logger.mode=disabled", "logger.progress=false", "torch_threads=1",
-         "env.nthread=1", "checkpoint_every=0"]
+         "env.nthread=1", "checkpoint_every=0", "algo.precision=float32"]
 #: the same-seed run of SHORT, recorded from the loop before its speed-ups (commit a96ce29), per iteration
 RECORDED = [
     {"train/loss_objective": -0.04033582657575607,

@@ -10,3 +10,4 @@ iterations: 1500
 advantage_norm: minibatch
 value_clip: null
 grad_clip: joint
+precision: auto  # bfloat16 where the CPU multiplies it in hardware, else float32 (synloco.modules.policy.MLP)

@@ -18,7 +18,8 @@ import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModule, TensorDictModuleBase, TensorDictSequential
 from torch import nn
-from torchrl.modules import MLP, ProbabilisticActor, ValueOperator
+from torchrl.modules import MLP as TorchRLMLP
+from torchrl.modules import ProbabilisticActor, ValueOperator
 from torchrl.modules.distributions import IndependentNormal
 
 from synloco import keys as K
@@ -54,6 +55,57 @@ class PolicyConfig:
 
 
 ACTIVATIONS = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
+# The dtype the networks' hidden layers compute in (algo.precision): None = float32 throughout.
+PRECISIONS = {"float32": None, "bfloat16": torch.bfloat16}
+
+
+class MLP(TorchRLMLP):
+    """torchrl's MLP whose hidden layers may compute in a lower precision (``compute_dtype``).
+
+    With ``compute_dtype`` set, the hidden layers run under ``torch.autocast`` (weights and
+    gradients stay float32; on CPUs with AMX or AVX512-BF16 a bfloat16 matmul is several times
+    faster) and the output layer in float32, so the action mean and the value keep float32
+    resolution. The parameters and their names are torchrl's: a checkpoint does not depend on it.
+    """
+
+    compute_dtype: torch.dtype | None = None
+
+    def forward(self, *inputs: torch.Tensor) -> torch.Tensor:
+        if self.compute_dtype is None:
+            return super().forward(*inputs)
+        x = torch.cat(inputs, -1) if len(inputs) > 1 else inputs[0]
+        *hidden, out = self
+        with torch.autocast(x.device.type, dtype=self.compute_dtype):
+            for layer in hidden:
+                x = layer(x)
+        return out(x.float())
+
+
+PRECISION_CHOICES = ("auto", *PRECISIONS)
+
+
+def native_bfloat16() -> bool:
+    """Whether this CPU multiplies bfloat16 matrices in hardware (AMX tiles or AVX512-BF16)."""
+    checks = (getattr(torch.cpu, "_is_amx_tile_supported", None), getattr(torch.cpu, "_is_avx512_bf16_supported", None))
+    return any(check is not None and check() for check in checks)
+
+
+def resolve_precision(precision: str) -> str:
+    """``precision`` itself, or for ``"auto"`` bfloat16 where :func:`native_bfloat16`, else float32
+    (without hardware support bfloat16 is emulated, slower than float32)."""
+    if precision not in PRECISION_CHOICES:
+        raise ValueError(f"Unknown precision {precision!r}; valid choices: {list(PRECISION_CHOICES)}")
+    if precision == "auto":
+        return "bfloat16" if native_bfloat16() else "float32"
+    return precision
+
+
+def set_precision(module: nn.Module, precision: str) -> None:
+    """Every :class:`MLP` in ``module`` computes its hidden layers in ``precision`` (:data:`PRECISION_CHOICES`)."""
+    precision = resolve_precision(precision)
+    for m in module.modules():
+        if isinstance(m, MLP):
+            m.compute_dtype = PRECISIONS[precision]
 
 
 class PlannerReadout(TensorDictModuleBase):
