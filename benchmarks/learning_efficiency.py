@@ -7,7 +7,8 @@
 Both loops train on ``synloco.train.make_env`` of the same Hydra config (the
 trailing overrides): synloco's through ``synloco.train.train``, rsl_rl's through
 ``synloco.peers.rsl_rl.train_rsl_rl`` (needs ``pip install -e '.[peer]'``).
-Each run's per-iteration metrics go to ``<out>/metrics_<loop>_s<seed>.jsonl``;
+Each run's per-iteration metrics go to ``<out>/metrics_<loop>_s<seed>.jsonl``, its checkpoints to
+``outputs/benchmark_runs/<out's name>/<loop>_s<seed>/``;
 the figure ``<out>/learning_efficiency.png`` plots ``tracking_lin_vel``,
 ``tracking_ang_vel``, the velocity errors, the command slope and the learning
 rate against env steps; ``<out>/summary.json`` and the printed table give the env
@@ -48,11 +49,17 @@ def compose(overrides: list[str], seed: int, run_dir: Path):
                                                   "logger.mode=disabled", "checkpoint_every=0"])
 
 
+def run_dir(out: Path, name: str) -> Path:
+    """Where a benchmark's training run keeps its checkpoints: under the ignored ``outputs/``, not in ``out``
+    (a study folder in ``results/`` holds the metrics, never a checkpoint)."""
+    return REPO / "outputs" / "benchmark_runs" / out.resolve().name / name
+
+
 def run(loop: str, seed: int, iterations: int, overrides: list[str], out: Path) -> list[dict]:
     """Train one loop on one seed; writes and returns its per-iteration metrics."""
     from tqdm.auto import tqdm
 
-    cfg = compose([*overrides, f"algo.iterations={iterations}"], seed, out / f"run_{loop}_s{seed}")
+    cfg = compose([*overrides, f"algo.iterations={iterations}"], seed, run_dir(out, f"{loop}_s{seed}"))
     path = out / f"metrics_{loop}_s{seed}.jsonl"
     if loop == "synloco":
         from synloco.train import train

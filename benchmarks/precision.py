@@ -23,8 +23,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from learning_efficiency import (PANELS, REPO, compose, load, moving_average, series, write_metrics,  # noqa: E402
-                                 write_summary)
+from learning_efficiency import (PANELS, REPO, compose, load, moving_average, run_dir, series,  # noqa: E402
+                                 write_metrics, write_summary)
 
 PRECISIONS = ("float32", "bfloat16")
 METRICS = ("train/lin_vel_error", "train/ang_vel_error", "train/vx_command_slope", "train/action_std",
@@ -36,7 +36,7 @@ def run(precision: str, seed: int, iterations: int, overrides: list[str], out: P
     from synloco.train import train
 
     cfg = compose([*overrides, f"algo.iterations={iterations}", f"algo.precision={precision}"], seed,
-                  out / f"run_{precision}_s{seed}")
+                  run_dir(out, f"{precision}_s{seed}"))
     history = train(cfg)["history"]
     write_metrics(out / f"metrics_{precision}_s{seed}.jsonl", history)
     return history

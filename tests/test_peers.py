@@ -147,3 +147,10 @@ def test_precision_summary_by_hand_and_replot(tmp_path):
     assert set(table["runs"]) == {"float32_s0", "float32_s1", "bfloat16_s0", "bfloat16_s1"}
     assert "bfloat16 - float32 = +0.050" in b.report(table)
     assert (tmp_path / "precision.png").stat().st_size > 10_000
+
+
+def test_benchmark_runs_keep_their_checkpoints_out_of_the_study_folder(tmp_path):
+    b = _bench()
+    where = b.run_dir(tmp_path / "results" / "study", "synloco_s0")
+    assert where == REPO / "outputs" / "benchmark_runs" / "study" / "synloco_s0"
+    assert "outputs/" in (REPO / ".gitignore").read_text().split()  # ignored by git
