@@ -166,7 +166,9 @@ def plot(runs: dict[tuple[str, int], list[dict]], path: Path, window: int) -> No
     for ax in axes[-1]:
         ax.set_xlabel("env steps [M]")
     axes.flat[0].legend(fontsize=8)
-    fig.suptitle(f"synloco vs rsl_rl PPO on the same Go1 env (moving average over {window} iterations)")
+    loops = sorted({loop for loop, _ in runs}, key=LOOPS.index)
+    what = "synloco vs rsl_rl PPO on the same Go1 env" if len(loops) > 1 else f"{loops[0]}'s PPO on the Go1 env"
+    fig.suptitle(f"{what} (moving average over {window} iterations)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
