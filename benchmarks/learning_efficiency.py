@@ -97,6 +97,15 @@ def load(path: Path) -> list[dict]:
     return [json.loads(line) for line in text.splitlines() if line.strip()]
 
 
+def load_runs(out: Path) -> dict[tuple[str, int], list[dict]]:
+    """Every ``<out>/metrics_<name>_s<seed>.jsonl[.gz]``, keyed ``(name, seed)``."""
+    runs = {}
+    for path in sorted(out.glob("metrics_*_s*.jsonl*")):
+        name, seed = path.name[len("metrics_"):].split(".")[0].rsplit("_s", 1)
+        runs[(name, int(seed))] = load(path)
+    return runs
+
+
 def series(history: list[dict], key: str) -> np.ndarray:
     """``key`` per iteration (NaN where missing; ``train/lr_mean`` falls back to ``train/lr``)."""
     fallback = "train/lr" if key == "train/lr_mean" else key
@@ -210,9 +219,7 @@ def main(argv=None) -> dict:
     args.out.mkdir(parents=True, exist_ok=True)
     runs = {}
     if args.replot:
-        for path in sorted(args.out.glob("metrics_*_s*.jsonl*")):
-            loop, seed = path.name[len("metrics_"):].split(".")[0].rsplit("_s", 1)
-            runs[(loop, int(seed))] = load(path)
+        runs = load_runs(args.out)
     else:
         for seed in args.seeds:
             for loop in args.loops:

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from learning_efficiency import (PANELS, REPO, compose, load, moving_average, run_dir, series,  # noqa: E402
+from learning_efficiency import (PANELS, REPO, compose, load_runs, moving_average, run_dir, series,  # noqa: E402
                                  write_metrics, write_summary)
 
 PRECISIONS = ("float32", "bfloat16")
@@ -106,10 +106,7 @@ def main(argv=None) -> dict:
     p.add_argument("overrides", nargs="*", help="Hydra overrides of the training config (after --)")
     args = p.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
-    runs = {}
-    for path in sorted(args.out.glob("metrics_*_s*.jsonl*")):  # runs already there are kept
-        precision, seed = path.name[len("metrics_"):].split(".")[0].rsplit("_s", 1)
-        runs[(precision, int(seed))] = load(path)
+    runs = load_runs(args.out)  # runs already there are kept
     if not args.replot:
         for seed in args.seeds:
             for precision in args.precisions:

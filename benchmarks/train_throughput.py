@@ -44,7 +44,6 @@ from hydra import compose, initialize_config_dir  # noqa: E402
 
 import synloco.train as T  # noqa: E402
 from synloco.config import model_config  # noqa: E402
-from synloco.modules.policy import resolve_precision  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from env_throughput import RawRunner  # noqa: E402
@@ -258,7 +257,7 @@ def main() -> None:
     it_s = float(np.median(seconds))
     e2e = frames / it_s
     print(f"preset: num_envs={a.num_envs} steps_per_env={a.steps_per_env} epochs={a.epochs} "
-          f"precision={a.precision} ({resolve_precision(a.precision)}) "
+          f"precision={a.precision} "  # auto is resolved by train() into the config
           f"minibatches={a.num_minibatches} torch_threads={cfg.torch_threads} env.nthread={cfg.env.nthread} "
           f"contact={cfg.env.model.contact} GOMP_SPINCOUNT={os.environ.get('GOMP_SPINCOUNT')} "
           f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')}")

@@ -326,12 +326,19 @@ def trunk_stats(r: Rollout, with_velocity: bool = True) -> dict[str, float]:
     return M.trunk_state_stats(vel, r.height[v], r.pitch[v], r.roll[v])
 
 
-def forward_tracking(r: Rollout) -> dict[str, float]:
-    """Forward velocity vs command over the valid samples: mean, std, mae, rmse [m/s]."""
+def channel_tracking(r: Rollout, channel: int) -> dict[str, float]:
+    """Command channel ``channel`` (0 v_x, 1 v_y [m/s], 2 w_z [rad/s]) against its measured velocity over
+    the valid samples: mean, std, mae, rmse; nan where no sample is valid."""
     v = r.alive
     if not v.any():
         return {"mean": NAN, "std": NAN, "mae": NAN, "rmse": NAN}
-    return M.tracking_stats(r.lin_vel[..., 0][v], r.commands[..., 0][v])
+    measured = r.ang_vel[..., 2] if channel == 2 else r.lin_vel[..., channel]
+    return M.tracking_stats(measured[v], r.commands[..., channel][v])
+
+
+def forward_tracking(r: Rollout) -> dict[str, float]:
+    """Forward velocity vs command over the valid samples: mean, std, mae, rmse [m/s]."""
+    return channel_tracking(r, 0)
 
 
 def yaw_drift(r: Rollout) -> float:
@@ -637,11 +644,8 @@ def joystick_protocol(ctx: Context) -> dict:
     r = run_rollout(ctx.pol, env, lambda k: joystick_command(k * ctx.dt, js), ctx.steps(d.joystick),
                     ctx.steps(d.settle))
     ctx.varying.append(r)
-    v = r.alive
-    out = {"survival_rate": M.survival_rate(~r.alive), "vx": forward_tracking(r)}
-    nan = {"mean": NAN, "std": NAN, "mae": NAN, "rmse": NAN}
-    out["vy"] = M.tracking_stats(r.lin_vel[..., 1][v], r.commands[..., 1][v]) if v.any() else nan
-    out["wz"] = M.tracking_stats(r.ang_vel[..., 2][v], r.commands[..., 2][v]) if v.any() else nan
+    out = {"survival_rate": M.survival_rate(~r.alive),
+           **{name: channel_tracking(r, i) for i, name in enumerate(("vx", "vy", "wz"))}}
     images = []
     if ctx.cfg.plots and r.survived.any():
         images.append(plot_joystick(r.select(r.survived), ctx.out / "joystick.png"))
