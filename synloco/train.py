@@ -129,13 +129,14 @@ def gaussian_kl(loc0, scale0, loc1, scale1) -> torch.Tensor:
 def adapt_lr(lr: float, kl: float, algo) -> float:
     """rsl_rl's rule: lr / 1.5 when KL > 2 x desired, lr x 1.5 when 0 < KL < desired / 2.
 
-    A KL of exactly 0 (the first mini-batch of an iteration, before any step) leaves lr as it is.
+    A KL of exactly 0 (the first mini-batch of an iteration, before any step) leaves lr as it is. The
+    result lies in [lr_min, lr_max], so bounds a recipe phase moves hold from its first step.
     """
     if kl > 2.0 * algo.desired_kl:
-        return max(algo.lr_min, lr / 1.5)
-    if 0.0 < kl < 0.5 * algo.desired_kl:
-        return min(algo.lr_max, lr * 1.5)
-    return lr
+        lr = lr / 1.5
+    elif 0.0 < kl < 0.5 * algo.desired_kl:
+        lr = lr * 1.5
+    return min(algo.lr_max, max(algo.lr_min, lr))
 
 
 def normalize_advantage(data: TensorDict) -> None:
@@ -332,7 +333,7 @@ def set_pushes(task, cfg: DictConfig, curriculum: ImpulseCurriculum, resumed: bo
     """Puts the pushes in force: the curriculum's when it is on, else the config's.
 
     A checkpoint's env state carries the push interval and size it was saved
-    with; a resumed run (a new stage, or ``env.task.push_interval_s=...`` on the
+    with; a resumed run (with new overrides, e.g. ``env.task.push_interval_s=...`` on the
     command line) must train with the ones it asks for, so they are set after
     the state is loaded. A change is printed.
     """

@@ -33,6 +33,11 @@ def test_adapt_lr_is_rsl_rls_rule(kl, expected):
 
 def test_adapt_lr_stays_within_its_bounds():
     assert T.adapt_lr(1e-5, 1.0, ALGO) == 1e-5 and T.adapt_lr(1e-2, 1e-4, ALGO) == 1e-2
+    # bounds raised or lowered under a running lr (a recipe phase) hold at the next step, whatever the KL
+    raised = OmegaConf.merge(ALGO, {"lr_min": 3e-4})
+    assert T.adapt_lr(1e-4, 0.01, raised) == 3e-4 and T.adapt_lr(1e-4, 0.004, raised) == 3e-4
+    lowered = OmegaConf.merge(ALGO, {"lr_max": 1e-3})
+    assert T.adapt_lr(2e-3, 0.01, lowered) == 1e-3
 
 
 def test_batch_advantage_normalisation_by_hand():

@@ -1,6 +1,6 @@
 """Training recipes (synloco.recipe, conf/recipe/): checked at construction, put in force on the running
-objects inside one run, logged, checkpointed and restored by resume=; the shipped recipe is the chain of
-stages the shipped policy was trained with."""
+objects inside one run, logged, checkpointed and restored by resume=; the shipped recipe is the
+chain of resumed runs the shipped policy was trained with."""
 
 import math
 from pathlib import Path
@@ -235,6 +235,17 @@ def test_a_metric_trigger_in_a_tiny_training(tmp_path):
     assert hist[1]["train/action_std"] > 0.9
 
 
+def test_a_phase_moves_the_learning_rate_bounds_from_its_first_step(tmp_path):
+    """The adaptive rule reads lr_min and lr_max from the config in force: a floor above the running lr
+    and a ceiling below it each pin every step of the phase."""
+    phases = [{"name": "floor", "at_iteration": 2, "set": {"algo.lr_min": 5e-3}},
+              {"name": "ceiling", "at_iteration": 3, "set": {"algo.lr_min": 1e-6, "algo.lr_max": 2e-6}}]
+    hist = _history(_cfg(*TINY, "algo.iterations=3", "algo.lr=1e-4", f"run_dir={tmp_path}", phases=phases))
+    assert hist[0]["train/lr"] < 5e-3 and hist[0]["train/algo.lr_min"] == 1e-5
+    assert hist[1]["train/algo.lr_min"] == 5e-3 and min(hist[1]["train/lr_mean"], hist[1]["train/lr"]) >= 5e-3
+    assert (hist[2]["train/lr_mean"], hist[2]["train/algo.lr_max"]) == (pytest.approx(2e-6), 2e-6)
+
+
 # ---------------------------------------------------------------------------
 # resume
 # ---------------------------------------------------------------------------
@@ -302,24 +313,30 @@ def test_resume_with_another_recipe_starts_it_at_the_checkpoint_iteration(tmp_pa
 REFERENCE = ["env.task.push_jitter_s=0.0"]
 JOYSTICK_RANGE = ["env.task.vx_range=[0.0,1.0]", "env.task.vy_range=[0.0,0.0]", "curriculum=none",
                   "algo.entropy_coef=0.001"]
+JOYSTICK = [*JOYSTICK_RANGE, "algo.noise_std_max=0.3"]
+TROT = [*JOYSTICK, "reward.tracking_sigma=0.05", "reward.foot_position_stride_speed=0.93",
+        "reward.foot_position_sigma=0.002"]
+SWING = [*TROT, "env.task.push_interval_s=5.0", "planner.stance_width=0.2535", "reward.terms.foot_position=0.6",
+         "+reward.terms.swing_contact=-1.0"]
+RECOVER = [*SWING, "env.task.termination=non_foot"]
 CHAIN = [
     (1, REFERENCE),
     (2347, [*REFERENCE, *JOYSTICK_RANGE]),
     (3750, [*REFERENCE, *JOYSTICK_RANGE, "algo.noise_std_max=0.5"]),
-    (4856, [*REFERENCE, "+stage=joystick"]),
-    (5401, [*REFERENCE, "+stage=joystick", "reward.tracking_sigma=0.05"]),
-    (6001, [*REFERENCE, "+stage=joystick", "reward.tracking_sigma=0.05", "reward.foot_position_stride_speed=0.93"]),
-    (6501, [*REFERENCE, "+stage=trot"]),
-    (9501, ["+stage=trot", "env.task.push_interval_s=5.0"]),
-    (11501, ["+stage=swing"]),
-    (14001, ["+stage=swing", "env.task.push_interval_s=2.5"]),
-    (15001, ["+stage=recover", "env.task.push_interval_s=2.5"]),
-    (16001, ["+stage=recover"]),
+    (4856, [*REFERENCE, *JOYSTICK]),
+    (5401, [*REFERENCE, *JOYSTICK, "reward.tracking_sigma=0.05"]),
+    (6001, [*REFERENCE, *JOYSTICK, "reward.tracking_sigma=0.05", "reward.foot_position_stride_speed=0.93"]),
+    (6501, [*REFERENCE, *TROT]),
+    (9501, [*TROT, "env.task.push_interval_s=5.0"]),
+    (11501, SWING),
+    (14001, [*SWING, "env.task.push_interval_s=2.5"]),
+    (15001, [*RECOVER, "env.task.push_interval_s=2.5"]),
+    (16001, RECOVER),
 ]
 SECTIONS = ("env", "planner", "reward", "algo", "curriculum", "policy", "cpg")
 
 
-def test_the_shipped_recipe_is_the_chain_of_stages_at_its_iterations():
+def test_the_shipped_recipe_is_the_chain_of_resumed_runs_at_its_iterations():
     cfg = _cfg("recipe=shipped", "algo=ppo_cpu")
     recipe = Recipe.from_config(cfg)
     assert [p.trigger.iteration for p in recipe.phases] == [it for it, _ in CHAIN]

@@ -130,7 +130,7 @@ def test_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path):
 
 
 def test_resume_trains_with_the_pushes_the_config_asks_for(tmp_path, capsys):
-    """The checkpoint's env state holds the pushes it trained with; a resumed stage that changes them must get
+    """The checkpoint's env state holds the pushes it trained with; a resumed run that changes them must get
     the new ones, and say so, not silently keep the checkpoint's."""
     T.train(_cfg(*TINY, "curriculum=none", f"run_dir={tmp_path / 'a'}"))
     ckpt = f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}"
@@ -145,23 +145,6 @@ def test_resume_trains_with_the_pushes_the_config_asks_for(tmp_path, capsys):
     curriculum = T.train(_cfg(*TINY, "algo.iterations=3", "curriculum=impulse", "env.task.push_interval_s=2.5",
                               f"run_dir={tmp_path / 'd'}", ckpt))["history"]
     assert curriculum[0]["train/push_interval_s"] == 15.0  # the curriculum's start, not the config's
-
-
-def test_joystick_stage_keeps_the_experiment_and_sets_the_reference_stage():
-    cfg = _cfg("+experiment=synloco", "+stage=joystick")
-    assert cfg.name == "synloco"  # a stage must not break resume's experiment check
-    assert list(cfg.env.task.vx_range) == [0.0, 1.0] and list(cfg.env.task.vy_range) == [0.0, 0.0]
-    assert not cfg.curriculum.enabled and cfg.env.task.push_max_vel == 1.8
-    assert (cfg.algo.entropy_coef, cfg.algo.noise_std_max) == (0.001, 0.3)
-
-
-def test_trot_stage_is_the_joystick_stage_with_its_reward_readings():
-    cfg, joy = _cfg("+experiment=synloco", "+stage=trot"), _cfg("+experiment=synloco", "+stage=joystick")
-    assert cfg.name == "synloco" and cfg.env == joy.env and cfg.algo == joy.algo and cfg.curriculum == joy.curriculum
-    changed = {k for k in cfg.reward if cfg.reward[k] != joy.reward[k]}
-    assert changed == {"tracking_sigma", "foot_position_stride_speed", "foot_position_sigma"}
-    assert (cfg.reward.tracking_sigma, cfg.reward.foot_position_stride_speed, cfg.reward.foot_position_sigma) == (
-        0.05, 0.93, 0.002)
 
 
 def test_only_positive_reward_is_off_by_default_and_reaches_the_env():
@@ -181,8 +164,8 @@ def test_noise_std_cap_holds_from_the_first_collection(tmp_path):
 
 
 def test_logged_pushes_are_the_ones_in_force(tmp_path):
-    """With the curriculum off the env's own push setting holds, and the log says so (it used to log the
-    curriculum's unused start value, 15 s, for the reference's 5 s stage)."""
+    """With the curriculum off the env's own push setting holds, and the log says so, not the curriculum's
+    unused start value (15 s)."""
     hist = T.train(_cfg(*TINY, "curriculum=none", "env.task.push_interval_s=5.0", "env.task.push_max_vel=1.2",
                         f"run_dir={tmp_path}"))["history"]
     assert [(h["train/push_interval_s"], h["train/push_max_vel"]) for h in hist] == [(5.0, 1.2)] * 2
@@ -358,34 +341,6 @@ def test_termination_term_marks_exactly_the_falls_of_the_go1_env():
     term, fell = nxt["reward_terms", "termination"], nxt["terminated"]
     assert fell.sum() > 0 and torch.equal(term.bool(), fell)
     assert nxt["truncated"].any() and not term[nxt["truncated"]].any()  # the time limit is not a fall
-
-
-def test_push_stage_is_the_trot_stage_with_pushes_every_5_s_and_the_wide_stance():
-    push, trot = _cfg("+experiment=synloco", "+stage=push"), _cfg("+experiment=synloco", "+stage=trot")
-    assert push.name == "synloco" and push.algo == trot.algo and push.curriculum == trot.curriculum
-    assert {k for k in push.env.task if push.env.task[k] != trot.env.task[k]} == {"push_interval_s"}
-    assert (push.env.task.push_interval_s, push.env.task.push_jitter_s) == (5.0, 1.0)
-    assert {k for k in push.reward if push.reward[k] != trot.reward[k]} == {"foot_position_width"}
-    assert push.reward.foot_position_width == 0.253
-
-
-def test_swing_stage_is_the_push_stage_with_the_planner_stance_and_the_swing_term():
-    swing, push = _cfg("+experiment=synloco", "+stage=swing"), _cfg("+experiment=synloco", "+stage=push")
-    assert swing.name == "synloco" and swing.env == push.env and swing.algo == push.algo
-    assert {k for k in swing.planner if swing.planner[k] != push.planner[k]} == {"stance_width"}
-    assert swing.planner.stance_width == 0.2535 and swing.reward.foot_position_width is None
-    assert {k: swing.reward.terms[k] for k in swing.reward.terms if swing.reward.terms.get(k) != push.reward.terms.get(k)} == {
-        "foot_position": 0.6, "swing_contact": -1.0}
-
-
-def test_recover_stage_is_the_swing_stage_ending_episodes_on_any_non_foot_contact():
-    recover, swing = _cfg("+experiment=synloco", "+stage=recover"), _cfg("+experiment=synloco", "+stage=swing")
-    assert recover.name == "synloco" and recover.reward == swing.reward and recover.planner == swing.planner
-    assert recover.algo == swing.algo and recover.curriculum == swing.curriculum
-    assert {k for k in recover.env.task if recover.env.task[k] != swing.env.task[k]} == {"termination"}
-    assert (swing.env.task.termination, recover.env.task.termination) == ("trunk", "non_foot")
-    overridden = _cfg("+experiment=synloco", "+stage=swing", "env.task.termination=non_foot")
-    assert OmegaConf.to_container(recover) == OmegaConf.to_container(overridden)
 
 
 def test_swing_contact_takes_its_thresholds_from_the_planner():

@@ -3,8 +3,8 @@
 #   python -m synloco.train +experiment=synloco recipe=shipped algo=ppo_cpu algo.iterations=17000
 # Each phase is one change of the chain of resumed runs it was trained in, at the iteration it was
 # made; the reason beside each value is what the run measured before and after it
-# (docs/paper_readings.md Sec. 4-6). At its last phase the values are those of conf/stage/recover.yaml
-# (tests/test_recipe.py checks it).
+# (docs/paper_readings.md Sec. 4-6). tests/test_recipe.py checks each phase's
+# values against the overrides of the chain's runs.
 #
 # Where one run differs from that chain: from iteration 9501 the chain was a new run started from
 # the networks (init_from: a fresh Adam optimiser starting at algo.lr=1e-5, new episodes for every

@@ -1,7 +1,8 @@
 # From random actor weights, in one run at the default batch (algo=ppo_paper): the paper's setting
-# until the policy walks to the commanded speed, then the exploration noise narrows in two steps and
-# the velocity reward sharpens. Each trigger is a measured threshold, so a slower seed changes phase
-# later. results/recipe/ has what one seed reached with it in 29.5 M env steps.
+# until the policy walks to the commanded speed, then the exploration noise narrows in two steps,
+# the gait readings and pushes at every gait phase come in, and the velocity reward sharpens. Each
+# trigger is a measured threshold, so a slower seed changes phase later. results/recipe/ has what
+# seeds reached with it.
 #   python -m synloco.train recipe=synloco
 # Why each value (docs/paper_readings.md Sec. 4-6): with the std free it stays near its initial 1.0
 # (1.04 at 21 M env steps), and the noise slows a robot walking to its command. Capped at 0.5 once
@@ -21,7 +22,32 @@ phases:
     when: {metric: reward/tracking_lin_vel, above: 0.6, for_iterations: 10}
     set:
       algo.noise_std_max: 0.3
+  # The gait, once the robot walks to its command: the readings that gave the shipped policy its trot
+  # (conf/recipe/shipped.yaml, docs/paper_readings.md Sec. 4-5) and pushes every 5 s at every gait
+  # phase. From the 29.5 M-step policy of this recipe's first two phases, 40 iterations of these
+  # values took the gait from "other" at every speed (rear feet dragged 10-50 cm) to a trot at
+  # 0.75 and 1 m/s and at half the robots at 0.5 m/s, and the falls under the training push from
+  # 41 % to 31 %. The trigger counts from the iteration after noise_low, so it comes 10 later.
+  # lr_min: the adaptive learning rate had fallen to 0.8-1.7e-4 under the std caps (a narrower
+  # Gaussian turns the same change of the mean into a larger KL). 76 iterations into this phase
+  # (seed 0, iteration 360) the floor at 3e-4 against none: diagonal correlation 0.14 / 0.39 /
+  # 0.64 / 0.67 against 0.06 / 0.24 / 0.32 / 0.49 at 0.25-1 m/s, trot at 0.75 and 1 m/s against
+  # at 1 m/s for half the robots, yaw drift 0.014-0.045 against 0.018-0.108 rad/s.
+  - name: gait
+    when: {metric: reward/tracking_lin_vel, above: 0.55, for_iterations: 10}
+    set:
+      reward.foot_position_sigma: 0.002
+      reward.foot_position_stride_speed: 0.93
+      planner.stance_width: 0.2535
+      reward.terms.foot_position: 0.6
+      reward.terms.swing_contact: -1.0
+      curriculum.enabled: false  # the pushes are the config's from here: 1.8 m/s every 5 s, jitter 1 s
+      env.task.push_interval_s: 5.0
+      algo.lr_min: 3.0e-4
+  # With the paper's tracking_sigma 0.25 the gait phase still overshoots slow commands (0.28 m/s at
+  # 0.25, 0.59 at 0.5): for a 14 % overshoot at 0.25 m/s, 0.1 takes 1.2 % of the term where 0.25
+  # takes 0.5 %. It comes 30 iterations after the gait phase.
   - name: sharp_tracking
-    when: {metric: reward/tracking_lin_vel, above: 0.75, for_iterations: 10}
+    when: {metric: reward/tracking_lin_vel, above: 0.5, for_iterations: 30}
     set:
       reward.tracking_sigma: 0.1

@@ -49,6 +49,6 @@ foot_position_width: null
 # 1 = the paper's isotropic distance; 0 = a foot may step sideways (to catch a push) at no cost.
 foot_position_lateral_scale: 1.0
 # Extension (not in the paper; its term swing_contact is off unless added, e.g.
-# +reward.terms.swing_contact=-1.0, or +stage=swing): the feet's body-frame heights [m] (FR, FL, RR, RL) above which the
+# +reward.terms.swing_contact=-1.0, or a recipe phase): the feet's body-frame heights [m] (FR, FL, RR, RL) above which the
 # planner's foot is in swing. null = each foot's mid height over the planner's cycle (make_env).
 swing_z: null

@@ -220,7 +220,7 @@ class SwingContact(RewardTerm):
     planned height (``foot_pos_des_b``, FK of q_CPG) is above ``swing_z``, each
     foot's mid height between its lowest and highest planned point over the
     cycle: so a foot dragged through the upper half of its planned swing
-    counts 1 per step. Use a negative weight (``+reward.terms.swing_contact=-1.0``, ``+stage=swing``).
+    counts 1 per step. Use a negative weight (``+reward.terms.swing_contact=-1.0``, or a recipe phase).
     Without it the trained policies keep the rear feet down at 0.25-0.5 m/s
     (in contact in 94-100 % of their planned swing, ``docs/paper_readings.md``
     Sec. 5), which neither the air-time nor the foot-position term prevents.
