@@ -161,7 +161,9 @@ def plot(runs: dict[tuple[str, int], list[dict]], path: Path, window: int) -> No
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 3, figsize=(14, 7), sharex=True)
-    colours = {"synloco": "tab:blue", "rsl_rl": "tab:orange"}
+    loops = sorted({loop for loop, _ in runs}, key=lambda n: (LOOPS.index(n) if n in LOOPS else len(LOOPS), n))
+    others = iter(["tab:green", "tab:red", "tab:purple", "tab:brown", "tab:gray"])  # runs named by a study
+    colours = {loop: {"synloco": "tab:blue", "rsl_rl": "tab:orange"}.get(loop) or next(others) for loop in loops}
     for (loop, seed), h in sorted(runs.items()):
         steps = series(h, "train/frames") / 1e6
         for ax, (key, label) in zip(axes.flat, PANELS):
@@ -175,8 +177,12 @@ def plot(runs: dict[tuple[str, int], list[dict]], path: Path, window: int) -> No
     for ax in axes[-1]:
         ax.set_xlabel("env steps [M]")
     axes.flat[0].legend(fontsize=8)
-    loops = sorted({loop for loop, _ in runs}, key=LOOPS.index)
-    what = "synloco vs rsl_rl PPO on the same Go1 env" if len(loops) > 1 else f"{loops[0]}'s PPO on the Go1 env"
+    if loops == list(LOOPS):
+        what = "synloco vs rsl_rl PPO on the same Go1 env"
+    elif len(loops) == 1:
+        what = f"{loops[0]}'s PPO on the Go1 env"
+    else:
+        what = " vs ".join(loops) + " on the Go1 env"
     fig.suptitle(f"{what} (moving average over {window} iterations)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

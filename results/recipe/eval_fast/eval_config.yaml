@@ -1,5 +1,5 @@
-checkpoint: outputs/recipe_s0/checkpoint_last.pt
-out_dir: results/recipe/eval_fast
+checkpoint: outputs/probe_lr_s0/checkpoint_last.pt
+out_dir: outputs/eval2/s0_500_fast
 protocols:
 - fixed
 - robustness

@@ -1,7 +1,8 @@
-checkpoint: outputs/recipe_s0/checkpoint_last.pt
-out_dir: results/recipe/eval_menagerie
+checkpoint: outputs/probe_lr_s0/checkpoint_last.pt
+out_dir: outputs/eval2/s0_500_menagerie
 protocols:
 - fixed
+- robustness
 - joystick
 num_robots: 8
 repeats: 5
