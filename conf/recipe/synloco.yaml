@@ -46,7 +46,8 @@ phases:
       algo.lr_min: 3.0e-4
   # With the paper's tracking_sigma 0.25 the gait phase still overshoots slow commands (0.28 m/s at
   # 0.25, 0.59 at 0.5): for a 14 % overshoot at 0.25 m/s, 0.1 takes 1.2 % of the term where 0.25
-  # takes 0.5 %. It comes 30 iterations after the gait phase.
+  # takes 0.5 %. It comes once the term averages 0.5 over 30 iterations (seed 0: iteration 327,
+  # 43 after the gait phase).
   - name: sharp_tracking
     when: {metric: reward/tracking_lin_vel, above: 0.5, for_iterations: 30}
     set:
