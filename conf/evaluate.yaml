@@ -53,11 +53,11 @@ robustness:             # name: {vx [m/s], model: ModelConfig overrides, task: T
   pushes: {vx: 0.5, task: {push_interval_s: 2.0, push_max_vel: 1.0}}     # dv_xy uniform +-1 m/s every 2 s
   menagerie_contact: {vx: 0.5, model: {contact: menagerie}}              # sim-to-sim
   # The fall rate: 20 s episodes under the training randomisation on flat ground, with its push
-  # (dv_xy uniform +-1.8 m/s at 15 +- 1 s, so at every gait phase); 64 robots so a fall rate reads to
-  # about 1.6 %. _phase_locked: the push at 15 s exactly, so every robot is pushed at one gait phase
+  # (dv_xy uniform +-1.8 m/s at 15 +- 1 s, so at every gait phase); 256 robots: a 5 % fall rate reads
+  # with a 95 % interval of 3-8.5 %. _phase_locked: the push at 15 s exactly, so every robot is pushed at one gait phase
   # (the planner restarts at phase 0 with each episode), as with env.task.push_jitter_s=0.
-  training_pushes: {vx: 0.5, task: {push_interval_s: 15.0, push_max_vel: 1.8, push_jitter_s: 1.0}, duration_s: 20.0, num_robots: 64}
-  training_pushes_phase_locked: {vx: 0.5, task: {push_interval_s: 15.0, push_max_vel: 1.8, push_jitter_s: 0.0}, duration_s: 20.0, num_robots: 64}
+  training_pushes: {vx: 0.5, task: {push_interval_s: 15.0, push_max_vel: 1.8, push_jitter_s: 1.0}, duration_s: 20.0, num_robots: 256}
+  training_pushes_phase_locked: {vx: 0.5, task: {push_interval_s: 15.0, push_max_vel: 1.8, push_jitter_s: 0.0}, duration_s: 20.0, num_robots: 256}
 scenarios: null         # e.g. [training_pushes]: only these robustness scenarios; null: all
 friction_sweep: [0.3, 0.5, 0.8, 1.25]  # foot friction; task.randomize off so it holds
 friction_vx: 0.5        # m/s

@@ -59,8 +59,10 @@ from synloco.eval import plots as P
 from synloco.eval.report import Section, markdown_table, trunk_table_markdown, write_report, write_trunk_table
 
 PROTOCOLS = ("ramp", "fixed", "robustness", "joystick")
-# what every protocol needs of the task, whatever the config: commands come from the protocol, no time limit
-PROTOCOL_TASK = {"command_resample_s": 1.0e9, "episode_length_s": 1.0e6}
+# what every protocol needs of the task, whatever the config: commands come from the protocol, no time limit,
+# and the ground is the protocol's (a policy trained on slopes drawn per episode is evaluated on the flat
+# ground or on the slope a protocol names)
+PROTOCOL_TASK = {"command_resample_s": 1.0e9, "episode_length_s": 1.0e6, "slope_prob": 0.0}
 
 
 # ---------------------------------------------------------------------------
@@ -575,14 +577,16 @@ def robustness_protocol(ctx: Context) -> dict:
         measured = r.after(d.discard)
         t = forward_tracking(measured)
         heading = np.abs(np.degrees(M.heading_change(measured.ang_vel[..., 2], measured.dt, measured.alive)))
-        results[name] = {"vx_command": sc.vx, "survival_rate": M.survival_rate(~r.alive),
+        survival = M.survival_rate(~r.alive)
+        results[name] = {"vx_command": sc.vx, "survival_rate": survival,
+                         "survival_ci95": list(M.wilson_interval(round(survival * robots), robots)),
                          "tracking_error": t["mae"], "mean_velocity": t["mean"], "velocity_std": t["std"],
                          "speed_ratio": t["mean"] / sc.vx if sc.vx else NAN,
                          "heading_change_deg": float(heading.mean()), "heading_change_max_deg": float(heading.max()),
                          "robots": robots, "duration_s": seconds, "model": dict(sc.model), "task": dict(sc.task)}
         if _one_push(env.base_env.task, ctx.steps(seconds) + ctx.steps(d.settle)):
             results[name]["falls_by_push"] = M.falls_by_push(env.base_env.task.last_push, ~r.survived)
-    rows = [[name, f"{res['vx_command']:g}", f"{res['survival_rate']:.0%}", res["mean_velocity"],
+    rows = [[name, f"{res['vx_command']:g}", _rate_ci(res["survival_rate"], res["survival_ci95"]), res["mean_velocity"],
              _pct(res["speed_ratio"]), res["tracking_error"],
              f"{_fmt(res['heading_change_deg'], 1)} / {_fmt(res['heading_change_max_deg'], 1)}",
              f"{res['robots']} x {res['duration_s']:g} s", _describe(res["model"], res["task"])]
@@ -594,6 +598,7 @@ def robustness_protocol(ctx: Context) -> dict:
         f"{n} robots per scenario, {d.robustness:g} s, unless the row says otherwise; speed and heading after "
         f"the first {d.discard:g} s. The heading change is each robot's turn off its straight-ahead course "
         "(|integrated yaw rate|), the mean over robots / the largest. "
+        "Survival with its 95 % (Wilson) interval over the robots. "
         "Slopes: the robot walks +x, so +deg is uphill. The paper's payload is 11 kg (4.5 kg under and 6.5 kg "
         "on top of the trunk) at 0.8 m/s, far beyond the +-1 kg trained; `menagerie` is the other contact "
         "preset (sim-to-sim).",
@@ -602,6 +607,10 @@ def robustness_protocol(ctx: Context) -> dict:
         + ([markdown_table(["scenario (one push per robot)", "push size \\|dv_xy\\| (m/s)", "robots", "falls"],
                            push_rows)] if push_rows else [])))
     return results
+
+
+def _rate_ci(rate: float, ci) -> str:
+    return f"{rate:.0%} ({ci[0]:.0%}-{ci[1]:.0%})"
 
 
 def _one_push(task, steps: int) -> bool:

@@ -120,6 +120,12 @@ def check_train_config(cfg) -> None:
         except ValueError as e:
             field = str(e).split("=")[0].split(" ")[0]
             raise ValueError(f"{key}.{e}" if hasattr(options, field) else f"{key}: {e}") from None
+    from synloco.envs.task import check_ground
+
+    try:
+        check_ground(task_config(cfg.env.task), model_config(cfg.env.model))
+    except ValueError as e:
+        raise ValueError(f"env.task.{e}") from None
 
 
 # ---------------------------------------------------------------------------

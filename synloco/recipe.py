@@ -140,6 +140,17 @@ def _push_jitter(run: Running, cfg) -> None:
     task.push_jitter_steps = int(round(task.cfg.push_jitter_s / task.dt))
 
 
+def _slopes(run: Running, cfg) -> None:
+    """Episodes starting from then on draw their floor's tilt from the new share and angles."""
+    from synloco.envs.task import check_ground
+
+    task = run.task
+    task.cfg.slope_prob = float(cfg.env.task.slope_prob)
+    task.cfg.slope_deg_range = tuple(float(v) for v in cfg.env.task.slope_deg_range)
+    task.cfg.validate()
+    check_ground(task.cfg, task.model_cfg)
+
+
 def _pushes(run: Running, cfg) -> None:
     """The loop's own rule (``synloco.train.set_pushes``): the curriculum's pushes when it is on, else the config's."""
     from synloco.train import set_pushes
@@ -195,6 +206,8 @@ _KEYS: dict[str, tuple[Callable, ...]] = {
     "env.task.push_interval_s": (_pushes,),
     "env.task.push_max_vel": (_pushes,),
     "env.task.push_jitter_s": (_push_jitter,),
+    "env.task.slope_prob": (_slopes,),
+    "env.task.slope_deg_range": (_slopes,),
     # the loop's impulse curriculum reads its settings from the config in force
     **{f"curriculum.{n}": (_pushes,) for n in ("enabled", "threshold", "interval_factor", "vel_step",
                                                "min_interval_s", "max_vel")},
@@ -206,7 +219,8 @@ _KEYS: dict[str, tuple[Callable, ...]] = {
     "reward.only_positive": (_reward,),
 }
 # the order in which a step's changes are put in force: the planner before the reward it feeds
-_ORDER = (_stance_width, _reward, _command_ranges, _termination, _push_jitter, _pushes, _noise_cap, _entropy)
+_ORDER = (_stance_width, _reward, _command_ranges, _termination, _push_jitter, _slopes, _pushes, _noise_cap,
+          _entropy)
 
 
 def _reward_parameters() -> set[str]:

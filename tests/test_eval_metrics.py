@@ -232,6 +232,19 @@ def test_survival_rate():
     assert m.survival_rate(terminated) == 0.5
 
 
+def test_wilson_interval_by_hand():
+    # none of 64: [0, (z^2/n) / (1 + z^2/n)] = [0, 0.060025 / 1.060025]; all of 64 its mirror
+    assert m.wilson_interval(0, 64) == (0.0, pytest.approx(0.060025 / 1.060025))
+    lo, hi = m.wilson_interval(64, 64)
+    assert (lo, hi) == (pytest.approx(1 - 0.060025 / 1.060025), 1.0)
+    # half of 100: centre 0.5, half width 1.96 sqrt(0.0025 + 3.8416 / 40000) / 1.038416
+    half = 1.96 * math.sqrt(0.0025 + 3.8416 / 40000) / 1.038416
+    assert m.wilson_interval(50, 100) == (pytest.approx(0.5 - half), pytest.approx(0.5 + half))
+    for bad in ((5, 0), (-1, 10), (11, 10)):
+        with pytest.raises(ValueError, match="0 <= successes <= n"):
+            m.wilson_interval(*bad)
+
+
 def test_ramp_command_profile():
     t = np.array([-1.0, 0.0, 1.0, 2.0, 2.5, 3.0, 3.5])
     np.testing.assert_allclose(m.ramp_command(t, ramp_s=2.0, hold_s=1.0, v_max=1.0), [0, 0, 0.5, 1, 1, 1, 0])

@@ -48,6 +48,7 @@ def test_config_composes_with_the_paper_protocols():
     pushes = scenarios["training_pushes"]  # the fall rate: the training push, 20 s episodes
     assert (pushes.duration_s, pushes.task["push_interval_s"], pushes.task["push_max_vel"]) == (20.0, 15.0, 1.8)
     assert pushes.task["push_jitter_s"] == 1.0  # 15 +- 1 s: every gait phase (3 periods at 1.5 Hz)
+    assert pushes.num_robots == 256  # a 5 % fall rate within 3-8.5 % (95 %)
     assert scenarios["training_pushes_phase_locked"].task["push_jitter_s"] == 0.0
     assert E.durations(cfg).fixed < E.durations(eval_cfg("quick=false")).fixed
 
@@ -204,6 +205,8 @@ def test_a_single_push_run_reports_falls_by_push_size(checkpoint, tmp_path, caps
     assert sum(b["robots"] for b in bins) == 6
     falls = sum(b["robots"] * b["fall_rate"] for b in bins if b["robots"])
     assert falls == pytest.approx(6 * (1.0 - m["pushes"]["survival_rate"]))
+    lo, hi = m["pushes"]["survival_ci95"]  # the 95 % interval over the 6 robots holds the rate
+    assert 0.0 <= lo <= m["pushes"]["survival_rate"] <= hi <= 1.0 and hi - lo > 0.2
     assert "falls_by_push" not in m["nominal"]  # no push there
     report = (tmp_path / "report.md").read_text()
     assert "push size" in report

@@ -5,6 +5,7 @@ chain of resumed runs the shipped policy was trained with."""
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 from conftest import TINY
@@ -73,6 +74,8 @@ def _history(cfg) -> list[dict]:
     ([{"name": "a", "at_iteration": 2, "set": {"env.task.vx_range": [1.0, 0.0]}}], r"vx_range must be \(low, high\)"),
     ([{"name": "a", "at_iteration": 2, "set": {"curriculum.enabled": "maybe"}}], r"curriculum.enabled"),
     ([{"name": "a", "at_iteration": 2, "set": {"reward.tracking_sigma": 0.0}}], r"tracking_sigma must be > 0"),
+    ([{"name": "a", "at_iteration": 2, "set": {"env.task.slope_prob": 0.5}}],
+     r"slope_prob=0.5 draws a slope per episode.*set env.model.ground=tilted"),
     ([{"name": "a", "at_iteration": 2, "set": {"reward.terms.swing_contact": "strong"}}],
      r"reward term 'swing_contact': weight must be a number"),
 ])
@@ -173,6 +176,33 @@ def test_a_phase_changes_the_running_env_loss_planner_and_reward_without_rebuild
     assert torch.allclose(after["next", "reward"], expected)
     assert float(after["scale"].max()) == pytest.approx(0.2)  # the collecting policy acts with the capped std
     collector.shutdown()
+
+
+def test_the_synloco_recipe_builds_on_the_floor_its_slopes_need():
+    recipe = Recipe.from_config(_cfg("recipe=synloco"))
+    assert recipe.config_after(0).env.model.ground == "tilted"
+    assert [p.name for p in recipe.phases][0] == "commands" and recipe.phases[0].trigger.iteration == 1
+    last = recipe.config_after(len(recipe.phases))
+    assert last.env.task.slope_prob == 0.5 and list(last.env.task.vx_range) == [0.0, 1.0]
+    assert recipe.config_after(len(recipe.phases) - 1).env.task.slope_prob == 0.0
+
+
+def test_a_phase_tilts_the_floors_of_the_episodes_that_start_after_it():
+    slopes = {"name": "slopes", "at_iteration": 2, "set": {"env.task.slope_prob": 1.0,
+                                                          "env.task.slope_deg_range": [4.0, 6.0]}}
+    cfg = _cfg(*TINY, "env.model.ground=tilted", phases=[slopes])
+    recipe = Recipe.from_config(cfg)
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner)
+    run = Running(env, None, None, planner, None)
+    task = env.base_env.task
+    env.reset()
+    assert (task.ground_grad == 0).all()  # the config's slope_prob 0: level floors
+    recipe.step(1, {}, run)
+    assert task.ground_grad.any(1).sum() == 0  # episodes under way keep their floor
+    task.reset(np.arange(task.n))
+    slope = np.degrees(np.arctan(np.linalg.norm(task.ground_grad, axis=1)))
+    assert ((slope >= 4.0) & (slope <= 6.0)).all()
 
 
 def test_a_phase_in_a_tiny_training_is_logged_printed_and_checkpointed_in_force(tmp_path, capsys):

@@ -3,7 +3,7 @@ nthread: 2            # MuJoCo batched stepping threads
 action_clip: 10.0     # |a| limit before the residual scale
 model:
   contact: fast       # fast (pyramidal, impratio 1, condim 3) | menagerie (elliptic, 100, condim 6)
-  ground: flat        # flat | slope | soft
+  ground: flat        # flat | slope | soft | tilted (each robot's own slope, task.slope_prob)
   slope_deg: 10.0
   foot_friction: 0.8
   added_trunk_mass: 0.0
@@ -26,4 +26,6 @@ task:
   push_interval_s: 15.0
   push_max_vel: 1.8
   push_jitter_s: 1.0  # each episode's pushes shift by U(-1, 1) s, so they land at every gait phase (0: at two)
+  slope_prob: 0.0     # with model.ground=tilted: the share of episodes on a slope
+  slope_deg_range: [0.0, 10.0]  # its angle, uniform [deg]; uphill towards a uniform direction
   noise: true

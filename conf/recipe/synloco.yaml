@@ -1,54 +1,75 @@
-# From random actor weights, in one run at the default batch (algo=ppo_paper): the paper's setting
-# until the policy walks to the commanded speed, then the exploration noise narrows in two steps,
-# the gait readings and pushes at every gait phase come in, and the velocity reward sharpens. Each
-# trigger is a measured threshold, so a slower seed changes phase later. results/recipe/ has what
-# seeds reached with it.
+# @package _global_
+# From random actor weights, in one run at the default batch (algo=ppo_paper): the commands a user drives
+# with, then, once the policy follows v*_x, the exploration noise narrows in two steps, the gait readings
+# and pushes at every gait phase come in, the velocity reward sharpens and a share of the episodes walk on
+# slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/ has
+# what seeds reached with it.
 #   python -m synloco.train recipe=synloco
-# Why each value (docs/paper_readings.md Sec. 4-6): with the std free it stays near its initial 1.0
-# (1.04 at 21 M env steps), and the noise slows a robot walking to its command. Capped at 0.5 once
-# tracking_lin_vel passes 0.45 (iteration 216 for seed 0), the v_x command slope rose from 0.59 to
-# 0.73 and the yaw error fell from 0.42 to 0.30 rad/s within 10 iterations. Capped early instead
-# (when the v_x slope first passed 0.1, iteration 32) the yaw error fell as fast but v_x stopped
-# learning: slope 0.12 and lin-vel error 0.83 m/s at iteration 96, against 0.20 and 0.74 uncapped
-# (results/recipe/early_cap/). tracking_sigma 0.25 (the paper's) scores a 14 % overshoot at
-# 0.25 m/s 0.995 of 1.
-name: synloco
-phases:
-  - name: noise_half
-    when: {metric: reward/tracking_lin_vel, above: 0.45, for_iterations: 10}
-    set:
-      algo.noise_std_max: 0.5
-  - name: noise_low
-    when: {metric: reward/tracking_lin_vel, above: 0.6, for_iterations: 10}
-    set:
-      algo.noise_std_max: 0.3
-  # The gait, once the robot walks to its command: the readings that gave the shipped policy its trot
-  # (conf/recipe/shipped.yaml, docs/paper_readings.md Sec. 4-5) and pushes every 5 s at every gait
-  # phase. From the 29.5 M-step policy of this recipe's first two phases, 40 iterations of these
-  # values took the gait from "other" at every speed (rear feet dragged 10-50 cm) to a trot at
-  # 0.75 and 1 m/s and at half the robots at 0.5 m/s, and the falls under the training push from
-  # 41 % to 31 %. The trigger counts from the iteration after noise_low, so it comes 10 later.
-  # lr_min: the adaptive learning rate had fallen to 0.8-1.7e-4 under the std caps (a narrower
-  # Gaussian turns the same change of the mean into a larger KL). 76 iterations into this phase
-  # (seed 0, iteration 360) the floor at 3e-4 against none: diagonal correlation 0.14 / 0.39 /
-  # 0.64 / 0.67 against 0.06 / 0.24 / 0.32 / 0.49 at 0.25-1 m/s, trot at 0.75 and 1 m/s against
-  # at 1 m/s for half the robots, yaw drift 0.014-0.045 against 0.018-0.108 rad/s.
-  - name: gait
-    when: {metric: reward/tracking_lin_vel, above: 0.55, for_iterations: 10}
-    set:
-      reward.foot_position_sigma: 0.002
-      reward.foot_position_stride_speed: 0.93
-      planner.stance_width: 0.2535
-      reward.terms.foot_position: 0.6
-      reward.terms.swing_contact: -1.0
-      curriculum.enabled: false  # the pushes are the config's from here: 1.8 m/s every 5 s, jitter 1 s
-      env.task.push_interval_s: 5.0
-      algo.lr_min: 3.0e-4
-  # With the paper's tracking_sigma 0.25 the gait phase still overshoots slow commands (0.28 m/s at
-  # 0.25, 0.59 at 0.5): for a 14 % overshoot at 0.25 m/s, 0.1 takes 1.2 % of the term where 0.25
-  # takes 0.5 %. It comes once the term averages 0.5 over 30 iterations (seed 0: iteration 327,
-  # 43 after the gait phase).
-  - name: sharp_tracking
-    when: {metric: reward/tracking_lin_vel, above: 0.5, for_iterations: 30}
-    set:
-      reward.tracking_sigma: 0.1
+# Why each value (docs/paper_readings.md Sec. 4-6):
+# - The triggers read the v_x command slope (train/vx_command_slope: 0 standing, 1 following v*_x), which
+#   does not move with the command ranges as the tracking term does. On the paper's +-1 commands, seed 0
+#   passed 0.6 at iteration 216 and 0.72 at 284.
+# - With the std free it stays near its initial 1.0 (1.04 at 21 M env steps), and the noise slows a robot
+#   walking to its command: capped at 0.5 (seed 0, iteration 216) the slope rose from 0.59 to 0.73 and the
+#   yaw error fell from 0.42 to 0.30 rad/s within 10 iterations. Capped early instead (iteration 32) the
+#   yaw error fell as fast but v_x stopped learning: slope 0.12 and lin-vel error 0.83 m/s at iteration 96,
+#   against 0.20 and 0.74 uncapped (results/recipe/early_cap/).
+# - tracking_sigma 0.25 (the paper's) scores a 14 % overshoot at 0.25 m/s 0.995 of 1; 0.1 takes 1.2 % of
+#   the term for it. With 0.25 the gait phase overshot slow commands (0.28 m/s at 0.25, 0.59 at 0.5).
+recipe:
+  name: synloco
+  phases:
+    # the evaluated envelope (forward 0-1 m/s, sideways +-0.5 m/s, turning +-1 rad/s) instead of the paper's
+    # uniform +-1 m/s on both axes, half of which asks for walking backwards
+    - name: commands
+      at_iteration: 1
+      set:
+        env.task.vx_range: [0.0, 1.0]
+        env.task.vy_range: [-0.5, 0.5]
+    - name: noise_half
+      when: {metric: train/vx_command_slope, above: 0.55, for_iterations: 10}
+      set:
+        algo.noise_std_max: 0.5
+    - name: noise_low
+      when: {metric: train/vx_command_slope, above: 0.7, for_iterations: 10}
+      set:
+        algo.noise_std_max: 0.3
+    # The gait: the readings that gave the shipped policy its trot (conf/recipe/shipped.yaml,
+    # docs/paper_readings.md Sec. 4-5) and pushes every 5 s at every gait phase. From the 29.5 M-step policy
+    # of the two std caps, 40 iterations of these values took the gait from "other" at every speed (rear
+    # feet dragged 10-50 cm) to a trot at 0.75 and 1 m/s and at half the robots at 0.5 m/s, and the falls
+    # under the training push from 41 % to 31 %. The trigger counts from the iteration after noise_low, so
+    # it comes 10 later.
+    # lr_min: the adaptive learning rate had fallen to 0.8-1.7e-4 under the std caps (a narrower Gaussian
+    # turns the same change of the mean into a larger KL). 76 iterations into this phase (seed 0, iteration
+    # 360) the floor at 3e-4 against none: diagonal correlation 0.14 / 0.39 / 0.64 / 0.67 against 0.06 /
+    # 0.24 / 0.32 / 0.49 at 0.25-1 m/s, trot at 0.75 and 1 m/s against at 1 m/s for half the robots, yaw
+    # drift 0.014-0.045 against 0.018-0.108 rad/s.
+    - name: gait
+      when: {metric: train/vx_command_slope, above: 0.65, for_iterations: 10}
+      set:
+        reward.foot_position_sigma: 0.002
+        reward.foot_position_stride_speed: 0.93
+        planner.stance_width: 0.2535
+        reward.terms.foot_position: 0.6
+        reward.terms.swing_contact: -1.0
+        curriculum.enabled: false  # the pushes are the config's from here: 1.8 m/s every 5 s, jitter 1 s
+        env.task.push_interval_s: 5.0
+        algo.lr_min: 3.0e-4
+    # the gait phase sets the slope back (seed 0: 0.72 -> 0.58, back at 0.70 60 iterations later)
+    - name: sharp_tracking
+      when: {metric: train/vx_command_slope, above: 0.65, for_iterations: 20}
+      set:
+        reward.tracking_sigma: 0.1
+    # half the episodes on a slope of up to 12 deg, rising towards any direction: the robot meets the
+    # evaluated 10 deg uphill, downhill and across
+    - name: slopes
+      when: {metric: train/vx_command_slope, above: 0.65, for_iterations: 10}
+      set:
+        env.task.slope_prob: 0.5
+        env.task.slope_deg_range: [0.0, 12.0]
+# the slopes phase tilts each robot's own floor: a plane on a mocap body, level until a slope is drawn
+# (the flat ground's physics bit for bit until then)
+env:
+  model:
+    ground: tilted

@@ -5,7 +5,7 @@ dm-control task (one ``dm_control.mujoco.Physics``) and the batched TorchRL env
 (``mujoco.batch.Batch``, N simulations on a thread pool) share every line of it.
 
 Every array attribute is a live ``(N, ...)`` float64 view: writes to ``qpos``,
-``qvel`` and ``ctrl`` are the simulations' state; ``sensordata`` and
+``qvel``, ``ctrl`` and ``mocap_quat`` (a ``tilted`` floor's orientation) are the simulations' state; ``sensordata`` and
 ``site_xpos`` are current after :meth:`step` and :meth:`forward`.
 """
 
@@ -32,6 +32,7 @@ class BatchBackend:
         self.batch = b = mujoco.batch.Batch(model, nsim=n, nthread=nthread)
         self.qpos, self.qvel, self.ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
         self.sensordata, self.site_xpos = b.bind("sensordata"), b.bind("site_xpos")
+        self.mocap_quat = b.bind("mocap_quat")  # (N, nmocap, 4)
         self._time = b.bind("time")
         b.reset(keyframe=0)
         self._mass = self._friction = None
@@ -69,7 +70,7 @@ class BatchBackend:
         """(N,) simulation time [s]; MuJoCo sets it to 0 when it resets a blown-up robot."""
         return self._time.reshape(self.n)
 
-    _STATE = ("qpos", "qvel", "ctrl", "act", "qacc_warmstart", "time")
+    _STATE = ("qpos", "qvel", "ctrl", "act", "qacc_warmstart", "time", "mocap_quat")
 
     def state_dict(self) -> dict:
         """The simulations' integration state and randomised model fields (exact resume)."""
@@ -85,7 +86,8 @@ class BatchBackend:
             self._friction[...] = state["geom_friction"]
             self.batch.set_const()
         for k in self._STATE:
-            self.batch.bind(k)[...] = state[k]
+            if k in state:  # a checkpoint of a scene without a mocap floor has no mocap_quat
+                self.batch.bind(k)[...] = state[k]
         self.forward(np.arange(self.n))
 
 
@@ -98,6 +100,7 @@ class PhysicsBackend:
         d = physics.data
         self.qpos, self.qvel, self.ctrl = d.qpos[None], d.qvel[None], d.ctrl[None]
         self.sensordata, self.site_xpos = d.sensordata[None], d.site_xpos[None]
+        self.mocap_quat = d.mocap_quat[None]
 
     def step(self, nsub: int) -> None:
         self.physics.step(nsub)

@@ -70,7 +70,9 @@ CONTACT_PRESETS = {
     "menagerie": dict(cone=mujoco.mjtCone.mjCONE_ELLIPTIC, impratio=100.0, foot_condim=6),
     "fast": dict(cone=mujoco.mjtCone.mjCONE_PYRAMIDAL, impratio=1.0, foot_condim=3),
 }
-GROUND_TYPES = ("flat", "slope", "soft")
+# "tilted": the floor on a mocap body, so each simulation of a batch has its own tilt, drawn per episode
+# by the task (TaskConfig.slope_prob, slope_deg_range); level until it draws one
+GROUND_TYPES = ("flat", "slope", "soft", "tilted")
 MAX_SLOPE_DEG = 45.0  # |slope_deg| beyond this is not a ground a quadruped can stand on
 
 
@@ -279,21 +281,34 @@ def _check_names(what, found: Sequence[str], expected: Sequence[str], path, exac
 # scene
 # ---------------------------------------------------------------------------
 def terrain_height(cfg: ModelConfig, xy: np.ndarray) -> np.ndarray:
-    """Ground height [m] under world points ``xy`` (..., 2) for the scene of ``cfg``."""
+    """Ground height [m] under world points ``xy`` (..., 2) for the scene of ``cfg`` (a ``tilted``
+    floor: level, its model pose; the task knows each robot's tilt, :func:`tilt_quat`)."""
     if cfg.ground == "slope":
         return xy[..., 0] * math.tan(math.radians(cfg.slope_deg))
     return np.zeros(xy.shape[:-1])
 
 
+def tilt_quat(slope_deg: np.ndarray, uphill: np.ndarray) -> np.ndarray:
+    """(..., 4) orientations (w, x, y, z) of a plane through the origin that rises by ``slope_deg`` [deg]
+    along the horizontal direction at angle ``uphill`` [rad] from +x: a rotation by the slope about
+    ``u x z``, u = (cos uphill, sin uphill, 0). Its height at ``xy`` is ``tan(slope) * (u . xy)``."""
+    half = np.radians(slope_deg) / 2.0
+    s = np.sin(half)
+    return np.stack([np.cos(half), s * np.sin(uphill), -s * np.cos(uphill), np.zeros_like(half)], -1)
+
+
 def add_ground(spec: mujoco.MjSpec, cfg: ModelConfig) -> None:
-    """The floor of ``cfg.ground`` (a plane through the origin, friction 1 as Menagerie's scene) and a light."""
-    floor = spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
-                                    size=[0, 0, 0.05], rgba=[0.35, 0.45, 0.55, 1])
+    """The floor of ``cfg.ground`` (a plane through the origin, friction 1 as Menagerie's scene) and a light.
+
+    A ``tilted`` floor is the plane on a mocap body named ``floor``: its orientation is state
+    (``mocap_quat``), so every simulation of a batch can stand on its own slope."""
+    parent = spec.worldbody.add_body(name="floor", mocap=True) if cfg.ground == "tilted" else spec.worldbody
+    floor = parent.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
+                            size=[0, 0, 0.05], rgba=[0.35, 0.45, 0.55, 1])
     floor.friction = [1.0, 0.005, 0.0001]
     floor.condim = 3
     if cfg.ground == "slope":
-        a = math.radians(cfg.slope_deg) / 2.0  # rotation about -y lifts +x
-        floor.quat = [math.cos(a), 0.0, -math.sin(a), 0.0]
+        floor.quat = tilt_quat(np.float64(cfg.slope_deg), np.float64(0.0)).tolist()  # rises along +x
     elif cfg.ground == "soft":
         floor.solref = list(cfg.soft_solref)
         floor.solimp = [*cfg.soft_solimp, 0.5, 2]
@@ -302,7 +317,7 @@ def add_ground(spec: mujoco.MjSpec, cfg: ModelConfig) -> None:
 
 
 def _add_sensors(spec: mujoco.MjSpec) -> None:
-    """Contact sensors read by the task (SENSOR_LAYOUT order)."""
+    """Contact sensors read by the task (SENSOR_LAYOUT order), against the ``floor`` geom."""
     found = [1, 1, 1]  # data = "found" (bit 0), reduce = mindist, num = 1: value = #contacts
 
     def contact(name, objtype, objname, reftype, refname):
@@ -313,14 +328,14 @@ def _add_sensors(spec: mujoco.MjSpec) -> None:
 
     geom, body = mujoco.mjtObj.mjOBJ_GEOM, mujoco.mjtObj.mjOBJ_BODY
     for leg in LEG_NAMES:
-        contact(f"{leg}_ground", geom, leg, body, "world")
+        contact(f"{leg}_ground", geom, leg, geom, "floor")
     pairs = [(a, b) for i, a in enumerate(LEG_NAMES) for b in LEG_NAMES[i + 1:]]
     for a, b in pairs:
         contact(f"{a}_{b}_touch", geom, a, geom, b)
-    contact("trunk_ground", body, "trunk", body, "world")
+    contact("trunk_ground", body, "trunk", geom, "floor")
     for leg in LEG_NAMES:
         for part in ("hip", "thigh"):
-            contact(f"{leg}_{part}_ground", body, f"{leg}_{part}", body, "world")
+            contact(f"{leg}_{part}_ground", body, f"{leg}_{part}", geom, "floor")
 
 
 def sensor_layout() -> dict[str, slice]:

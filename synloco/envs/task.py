@@ -24,7 +24,8 @@ import math
 import numpy as np
 
 from synloco import keys as K
-from synloco.envs.go1_model import DEFAULT_JOINT_POS, ModelConfig, sensor_layout, terrain_height
+from synloco.envs.go1_model import (DEFAULT_JOINT_POS, MAX_SLOPE_DEG, ModelConfig, sensor_layout, terrain_height,
+                                     tilt_quat)
 from synloco.guards import NON_NEGATIVE, POSITIVE, Range, require_finite
 from synloco.modules.kinematics import foot_positions, leg_odometry
 
@@ -59,6 +60,11 @@ class TaskConfig:
     # phase 0 with every episode, so with 0 every push lands at the same gait phase (at 1.5 Hz, every 5 s
     # or 15 s: two phases half a cycle apart); 2 * jitter a whole number of gait periods spreads them evenly
     push_jitter_s: float = 1.0
+    # slopes (an extension: the paper trains on flat ground and tests 10 deg slopes, Sec. V-B). With the
+    # model's ground "tilted", each episode's floor is tilted with probability slope_prob, by an angle
+    # uniform in slope_deg_range, rising towards a direction uniform in [-pi, pi)
+    slope_prob: float = 0.0
+    slope_deg_range: tuple[float, float] = (0.0, 10.0)  # deg
     # sensor noise (uniform +- bound, before scaling)
     noise: bool = True
     noise_ang_vel: float = 0.05  # rad/s
@@ -80,7 +86,7 @@ class TaskConfig:
             raise ValueError(f"n_substeps must be >= 1, got {self.n_substeps!r}")
         if self.push_jitter_s < 0:
             raise ValueError(f"push_jitter_s must be >= 0 s, got {self.push_jitter_s!r}")
-        for name in ("vx_range", "vy_range", "wz_range", "trunk_mass_range", "friction_range"):
+        for name in ("vx_range", "vy_range", "wz_range", "trunk_mass_range", "friction_range", "slope_deg_range"):
             lo, hi = getattr(self, name)
             if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
                 raise ValueError(f"{name} must be (low, high) with finite low <= high, got {(lo, hi)}")
@@ -90,8 +96,20 @@ class TaskConfig:
         for name in ("episode_length_s", "action_scale", "command_resample_s", "max_abs_qvel"):
             POSITIVE.check(name, getattr(self, name))
         Range(0, 1, low_open=True).check("filter_alpha", self.filter_alpha)
+        Range(0, 1).check("slope_prob", self.slope_prob)
+        if not 0 <= self.slope_deg_range[0] <= self.slope_deg_range[1] <= MAX_SLOPE_DEG:
+            raise ValueError(f"slope_deg_range={tuple(self.slope_deg_range)} is outside its valid range: "
+                             f"0 <= low <= high <= {MAX_SLOPE_DEG:g} deg")
         for name in ("push_interval_s", "push_max_vel", "spawn_height", "spawn_joint_noise"):
             NON_NEGATIVE.check(name, getattr(self, name))
+
+
+def check_ground(task_cfg: TaskConfig, model_cfg: ModelConfig) -> None:
+    """Slopes drawn per episode need a floor each robot can tilt on its own (``ground: tilted``)."""
+    if task_cfg.slope_prob > 0 and model_cfg.ground != "tilted":
+        raise ValueError(f"slope_prob={task_cfg.slope_prob:g} draws a slope per episode, which needs the model's "
+                         f"ground 'tilted' (each robot's floor on a mocap body), got ground={model_cfg.ground!r}: "
+                         "set env.model.ground=tilted, or slope_prob=0")
 
 
 OBS_DIM = 3 + 3 + 3 + 12 + 12 + 4 + 12  # = 49 (docs/paper_readings.md Sec. 4, planner signal excluded)
@@ -112,6 +130,7 @@ class Go1Task:
 
     def __init__(self, backend, task_cfg: TaskConfig, model_cfg: ModelConfig, seed: int = 0):
         task_cfg.validate()
+        check_ground(task_cfg, model_cfg)
         self.cfg, self.model_cfg, self.backend = task_cfg, model_cfg, backend
         self.n = n = backend.n
         m = backend.model
@@ -142,6 +161,10 @@ class Go1Task:
         self.terminated, self.truncated = np.zeros(n, bool), np.zeros(n, bool)
         self.unstable = np.zeros(n, bool)
         self.last_push = np.zeros((n, 2))  # the latest push's dv_xy [m/s], for diagnostics
+        # the floor's height gradient under each robot: the ground's height at xy is ground_grad . xy [m]
+        fixed = terrain_height(model_cfg, np.eye(2))
+        self.ground_grad = np.tile(fixed, (n, 1))
+        self.floor_mocap = int(m.body("floor").mocapid[0]) if model_cfg.ground == "tilted" else None
         c = task_cfg  # per-column noise bound and scale of (ang_vel 3, gravity 3, q 12, qdot 12)
         self._noise_bound = np.repeat([c.noise_ang_vel, c.noise_gravity, c.noise_joint_pos, c.noise_joint_vel],
                                       [3, 3, 12, 12])
@@ -149,8 +172,9 @@ class Go1Task:
 
     _STATE = ("commands", "filtered", "last_action", "prev_action", "q_base", "q_target",
               "last_joint_vel", "joint_acc", "air_time", "last_contact", "step_count",
-              "terminated", "truncated", "unstable", "last_push", "push_offset")
-    _STATE_SINCE = {"push_offset": 0}  # added later: a checkpoint without it resumes with this value
+              "terminated", "truncated", "unstable", "last_push", "push_offset", "ground_grad")
+    # added later: a checkpoint without one resumes with this value (ground_grad: as constructed)
+    _STATE_SINCE = {"push_offset": 0}
 
     def state_dict(self) -> dict:
         """Everything that evolves (arrays, features, RNG, push settings), for exact resume."""
@@ -162,7 +186,8 @@ class Go1Task:
     def load_state_dict(self, state: dict) -> None:
         arrays = {**self._STATE_SINCE, **state["arrays"]}
         for k in self._STATE:
-            getattr(self, k)[...] = arrays[k]
+            if k in arrays:
+                getattr(self, k)[...] = arrays[k]
         self.features = {k: np.array(v) for k, v in state["features"].items()}
         self.rng.bit_generator.state = state["rng"]
         self.push_steps, self.push_max_vel = int(state["push_steps"]), float(state["push_max_vel"])
@@ -195,8 +220,10 @@ class Go1Task:
         b.reset(ids)
         q = self.default_q + r.uniform(-c.spawn_joint_noise, c.spawn_joint_noise, (k, 12))
         yaw = r.uniform(-c.spawn_yaw_range, c.spawn_yaw_range, k)
+        if self.floor_mocap is not None:
+            self._tilt_floor(ids)
         xy = b.qpos[ids, 0:2]
-        b.qpos[ids, 2] = terrain_height(self.model_cfg, xy) + c.spawn_height
+        b.qpos[ids, 2] = (self.ground_grad[ids] * xy).sum(-1) + c.spawn_height
         b.qpos[ids, 3:7] = np.stack([np.cos(yaw / 2), 0 * yaw, 0 * yaw, np.sin(yaw / 2)], -1)
         b.qpos[ids, 7:19] = q
         b.qvel[ids] = 0.0
@@ -215,6 +242,18 @@ class Go1Task:
             self.push_offset[ids] = r.integers(-self.push_jitter_steps, self.push_jitter_steps + 1, k)
         self.terminated[ids] = self.truncated[ids] = self.unstable[ids] = False
         self._compute_features(first_ids=ids)
+
+    def _tilt_floor(self, ids: np.ndarray) -> None:
+        """Each robot's floor for its new episode: tilted with probability ``slope_prob`` (drawn only then,
+        so runs without slopes keep their random stream), else level."""
+        c, k = self.cfg, len(ids)
+        slope, uphill = np.zeros(k), np.zeros(k)
+        if c.slope_prob > 0:
+            on = self.rng.random(k) < c.slope_prob
+            slope = np.where(on, self.rng.uniform(*c.slope_deg_range, k), 0.0)
+            uphill = self.rng.uniform(-math.pi, math.pi, k)
+        self.backend.mocap_quat[ids, self.floor_mocap] = tilt_quat(slope, uphill)
+        self.ground_grad[ids] = np.tan(np.radians(slope))[:, None] * np.stack([np.cos(uphill), np.sin(uphill)], -1)
 
     def _sample_commands(self, ids: np.ndarray) -> None:
         c, k = self.cfg, len(ids)
@@ -302,7 +341,7 @@ class Go1Task:
             K.BASE_LIN_VEL: np.matmul(rot_t, qvel[:, 0:3, None])[:, :, 0],
             K.BASE_ANG_VEL: qvel[:, 3:6].copy(),  # free joint: already in the body frame
             K.PROJECTED_GRAVITY: -rot_t[:, :, 2],
-            K.BASE_HEIGHT: (qpos[:, 2] - terrain_height(self.model_cfg, qpos[:, 0:2]))[:, None],
+            K.BASE_HEIGHT: (qpos[:, 2] - (self.ground_grad * qpos[:, 0:2]).sum(-1))[:, None],
             K.JOINT_POS: qpos[:, 7:19].copy(),
             K.JOINT_VEL: joint_vel,
             K.JOINT_ACC: self.joint_acc.copy(),

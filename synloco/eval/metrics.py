@@ -25,6 +25,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 
+import math
+
 import numpy as np
 
 from synloco.keys import LEG_NAMES
@@ -537,6 +539,17 @@ def survival_rate(terminated) -> float:
     if arr.dtype != np.bool_ or arr.ndim not in (1, 2) or arr.shape[0] == 0:
         raise ValueError(f"terminated must be bool of shape (T,) or (T, N) with T > 0, got {arr.dtype} {arr.shape}")
     return float(np.mean(~arr.reshape(arr.shape[0], -1).any(axis=0)))
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval of a rate from ``successes`` of ``n`` trials (default: 95 %): it stays in
+    [0, 1] and is not empty at 0 or n successes, where the normal approximation fails."""
+    if not (isinstance(n, (int, np.integer)) and n > 0 and 0 <= successes <= n):
+        raise ValueError(f"need 0 <= successes <= n and n > 0 trials, got successes={successes!r}, n={n!r}")
+    p, z2 = successes / n, z * z
+    centre = (p + z2 / (2 * n)) / (1 + z2 / n)
+    half = z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n)
+    return max(0.0, centre - half), min(1.0, centre + half)
 
 
 PUSH_BINS = (0.0, 0.6, 1.2, 1.8, 2.6)  # |dv_xy| [m/s]; the training push reaches 1.8 sqrt(2) = 2.55
