@@ -3,7 +3,7 @@
 # with, then, once the policy follows v*_x, the exploration noise narrows in two steps, the gait readings
 # and pushes at every gait phase come in, the velocity reward sharpens and a share of the episodes walk on
 # slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/ has
-# what seeds reached with it.
+# what seed 0 reached with its flat-ground version on the paper's commands.
 #   python -m synloco.train recipe=synloco
 # Why each value (docs/paper_readings.md Sec. 4-6):
 # - The triggers read the v_x command slope (train/vx_command_slope: 0 standing, 1 following v*_x), which
