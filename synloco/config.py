@@ -118,6 +118,7 @@ class RecipeConfig:
 
     name: str = "none"
     phases: List[PhaseConfig] = field(default_factory=list)
+    hold: List[str] = field(default_factory=list)  # keys no phase changes in this run (an ablation's removals)
 
 
 @dataclass

@@ -28,6 +28,10 @@ it, so an evaluation of a checkpoint builds the planner and env the policy train
 :meth:`Recipe.state_dict` (the phases in force, the trigger's window) goes into the checkpoint,
 and a resumed run puts the same values in force on its freshly built objects.
 
+``hold`` (``recipe.hold`` in the config) lists keys the run keeps at its config's values whatever a
+phase sets: an ablation holds what it removes (``+experiment=ablation_no_cpg`` the planner's stance
+and the terms that read the planner), so every arm runs the same schedule on everything else.
+
 Every phase is checked when the recipe is built, before anything trains: each key must be
 settable, each trigger well formed, the ``at_iteration`` phases in increasing order, and the
 config in force after each phase must pass :func:`synloco.config.validate` and build its reward.
@@ -93,7 +97,7 @@ class Phase:
     set: Mapping[str, Any]
 
     def describe(self) -> str:
-        values = ", ".join(f"{k}={_show(v)}" for k, v in self.set.items())
+        values = ", ".join(f"{k}={_show(v)}" for k, v in self.set.items()) or "no values (the run holds its keys)"
         return f"{self.name!r} ({self.trigger}): {values}"
 
 
@@ -299,10 +303,18 @@ class Recipe:
             (``{dotted key: value}``), in order.
         cfg: the run's config; every phase's config in force is checked against it.
         name: the recipe's name, for messages.
+        hold: settable keys no phase changes in this run (their sets are dropped; a phase left with
+            none still comes into force at its trigger, the next one's window counting from it).
     """
 
-    def __init__(self, phases: Sequence[Mapping], cfg: DictConfig, name: str = "recipe"):
+    def __init__(self, phases: Sequence[Mapping], cfg: DictConfig, name: str = "recipe", hold: Sequence[str] = ()):
         self.name, self._base = name, cfg
+        self.hold = list(dict.fromkeys(_plain(hold) or []))
+        for key in self.hold:
+            try:
+                _appliers(key)
+            except RecipeError as e:
+                raise RecipeError(f"recipe {name!r}: recipe.hold: {e}") from None
         self.phases: list[Phase] = []
         for i, raw in enumerate(phases):
             raw = dict(_plain(raw))
@@ -320,7 +332,8 @@ class Recipe:
                 raise RecipeError(f"recipe phase {pname!r}: set must name at least one key, got {values!r}")
             for key in values:
                 _appliers(key)
-            self.phases.append(Phase(pname, _trigger(pname, raw.get("at_iteration"), raw.get("when")), dict(values)))
+            values = {k: v for k, v in values.items() if k not in self.hold}
+            self.phases.append(Phase(pname, _trigger(pname, raw.get("at_iteration"), raw.get("when")), values))
         at = [(p.name, p.trigger.iteration) for p in self.phases if isinstance(p.trigger, AtIteration)]
         for (a, ia), (b, ib) in zip(at, at[1:]):
             if ib <= ia:
@@ -338,7 +351,7 @@ class Recipe:
         node = cfg.get("recipe")
         if node is None:
             return cls([], cfg, "none")
-        return cls(list(node.get("phases") or []), cfg, str(node.get("name") or "recipe"))
+        return cls(list(node.get("phases") or []), cfg, str(node.get("name") or "recipe"), node.get("hold") or [])
 
     # ---- what is in force -----------------------------------------------------
     @property
@@ -487,5 +500,7 @@ class Recipe:
                          f"from iteration {iteration + 1}")
         self.advance(iteration)
         if self.phases:
+            if self.hold:
+                notes.append(f"recipe {self.name!r} holds {', '.join(self.hold)} at the config's values")
             notes.append(self.summary())
         return notes

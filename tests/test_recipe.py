@@ -187,6 +187,30 @@ def test_the_synloco_recipe_builds_on_the_floor_its_slopes_need():
     assert recipe.config_after(len(recipe.phases) - 1).env.task.slope_prob == 0.0
 
 
+@pytest.mark.parametrize("arm", ["ablation_no_cpg", "anchor_legged_gym", "reward_no_foot_position"])
+def test_an_arm_runs_the_synloco_recipe_holding_only_what_it_removes(arm):
+    full = Recipe.from_config(_cfg("recipe=synloco"))
+    with initialize_config_dir(config_dir=CONF, version_base=None):
+        cfg = compose("config", overrides=["recipe=synloco", f"+experiment={arm}"])
+    held = Recipe.from_config(cfg)
+    assert held.hold and set(held.hold) <= set(full.keys)
+    assert [(p.name, p.trigger) for p in held.phases] == [(p.name, p.trigger) for p in full.phases]
+    for mine, theirs in zip(held.phases, full.phases):
+        assert mine.set == {k: v for k, v in theirs.set.items() if k not in held.hold}
+    last = held.config_after(len(held.phases))
+    for key in held.hold:  # the arm's own values throughout
+        assert OmegaConf.select(last, key) == OmegaConf.select(cfg, key), key
+    assert last.reward.terms.foot_position == 0.0
+    assert any("holds planner.stance_width" in n or "holds reward.terms.foot_position" in n
+               for n in held.start(None, 0))
+
+
+def test_a_hold_of_a_key_no_phase_can_set_is_an_error():
+    with pytest.raises(RecipeError, match=r"recipe.hold: 'planner.stance_widht' cannot be set.*Did you mean "
+                                          r"'planner.stance_width'"):
+        Recipe.from_config(_cfg("recipe=synloco", "recipe.hold=[planner.stance_widht]"))
+
+
 def test_a_phase_tilts_the_floors_of_the_episodes_that_start_after_it():
     slopes = {"name": "slopes", "at_iteration": 2, "set": {"env.task.slope_prob": 1.0,
                                                           "env.task.slope_deg_range": [4.0, 6.0]}}

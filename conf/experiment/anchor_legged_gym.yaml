@@ -9,3 +9,7 @@ defaults:
 name: anchor_legged_gym
 policy:
   actor_privileged: [base_lin_vel]
+# under a recipe: none of the planner's keys (no planner here)
+recipe:
+  hold: [planner.stance_width, reward.terms.foot_position, reward.terms.swing_contact,
+         reward.foot_position_sigma, reward.foot_position_stride_speed]
