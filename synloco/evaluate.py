@@ -190,7 +190,9 @@ class Rollout:
     ``pitch`` / ``roll`` (T, N) [rad] of the trunk quaternion; ``contact``
     (T, N, 4) bool; ``foot_w`` (T, N, 4, 3) world foot positions [m];
     ``foot_b`` / ``foot_des_b`` (T, N, 4, 3) actual and planner-baseline feet in
-    the body frame [m]; ``alive`` (T, N) False from a robot's first termination on.
+    the body frame [m]; ``specific_power`` (T, N) the joints' mechanical power
+    sum |tau qdot| over the robot's weight m g [m/s]; ``alive`` (T, N) False from a
+    robot's first termination on.
     """
 
     dt: float
@@ -204,6 +206,7 @@ class Rollout:
     foot_w: np.ndarray
     foot_b: np.ndarray
     foot_des_b: np.ndarray
+    specific_power: np.ndarray
     alive: np.ndarray
     survived: np.ndarray  # (N,) bool: never terminated, settling included
     first_step: int = 0  # protocol step of the first sample (after() drops samples)
@@ -280,9 +283,10 @@ def run_rollout(pol, env, commands: Callable[[int], np.ndarray], steps: int, set
     n = base.batch_size[0]
     task, backend = base.task, base.backend
     rows: dict[str, list] = {k: [] for k in ("commands", "lin_vel", "ang_vel", "height", "quat", "contact",
-                                             "foot_w", "foot_b", "foot_des_b", "alive")}
+                                             "foot_w", "foot_b", "foot_des_b", "specific_power", "alive")}
     alive = np.ones(n, bool)
     td = env.reset()
+    weight = backend.total_mass() * M.GRAVITY  # the episode's randomised masses
     for k in range(settle_steps + steps):
         cmd = np.zeros((n, 3)) if k < settle_steps else np.asarray(commands(k - settle_steps), float)
         base.set_commands(np.broadcast_to(cmd, (n, 3)).copy(), td)
@@ -299,6 +303,8 @@ def run_rollout(pol, env, commands: Callable[[int], np.ndarray], steps: int, set
             rows["foot_w"].append(backend.site_xpos[:, task.foot_sites].copy())
             rows["foot_b"].append(nxt[K.FOOT_POS_B].numpy())
             rows["foot_des_b"].append(nxt[K.FOOT_POS_DES_B].numpy())
+            power = np.abs(backend.actuator_force * backend.actuator_velocity).sum(1)
+            rows["specific_power"].append(power / weight)
             rows["alive"].append(alive.copy())
         td = step_mdp(td)
     arr = {k: np.stack(v) for k, v in rows.items()}
@@ -467,8 +473,10 @@ def fixed_protocol(ctx: Context) -> dict:
     results, images = {}, []
     for j, v in enumerate(speeds):
         rv = r.select(slice(j * n, (j + 1) * n))
+        cot = M.cost_of_transport(rv.specific_power, np.hypot(rv.lin_vel[..., 0], rv.lin_vel[..., 1]), rv.alive)
         results[f"{v:g}"] = {"survival_rate": M.survival_rate(~rv.alive), "trunk": trunk_stats(rv),
-                             "tracking": forward_tracking(rv), "yaw_drift": yaw_drift(rv), "gait": gait_summary(rv)}
+                             "tracking": forward_tracking(rv), "yaw_drift": yaw_drift(rv), "gait": gait_summary(rv),
+                             "cost_of_transport": _nanmean(cot).item()}
         if cfg.plots:
             images += _foot_plots(ctx, rv, v, is_gait_speed=math.isclose(v, cfg.gait_plot_speed))
     _fixed_sections(ctx, results, images)
@@ -500,7 +508,7 @@ def _fixed_sections(ctx: Context, results: dict, images: list) -> None:
     header = ["command (m/s)", "survival", "v_x mean (m/s)", "v_x abs. error (m/s)", "yaw drift (rad/s)",
               "gait (robots)", "freq (Hz)",
               "duty factor", "diag corr", "adj corr", "clearance front/rear (cm)", "step length (m)",
-              "stance slip (cm)"]
+              "stance slip (cm)", "cost of transport"]
     rows = []
     for v, res in results.items():
         g, t = res["gait"], res["tracking"]
@@ -510,7 +518,8 @@ def _fixed_sections(ctx: Context, results: dict, images: list) -> None:
                      _nanmean(g["duty_factor"]).item() if "duty_factor" in g else NAN,
                      g.get("diagonal_correlation", NAN), g.get("adjacent_correlation", NAN),
                      f"{_fmt(100 * g.get('clearance_front_m', NAN), 1)} / {_fmt(100 * g.get('clearance_rear_m', NAN), 1)}",
-                     g.get("step_length_mean_m", NAN), 100 * g.get("stance_slip_mean_m", NAN)])
+                     g.get("step_length_mean_m", NAN), 100 * g.get("stance_slip_mean_m", NAN),
+                     res.get("cost_of_transport", NAN)])
     ctx.sections.append(Section(
         "Gait and feet at fixed forward commands",
         f"{ctx.cfg.num_robots} robots per command, {d.fixed:g} s each, the first {d.discard:g} s dropped. "
@@ -518,7 +527,9 @@ def _fixed_sections(ctx: Context, results: dict, images: list) -> None:
         "duty factor > 0.5, foot clearance about 7 cm front and 4 cm rear at every speed, step length "
         "growing with speed, the stance foot fixed on the ground. The yaw drift is each robot's mean w_z "
         "(the command is 0) in absolute value, averaged over robots. Gait metrics are per robot over its "
-        "alive samples (at least 1.3 s), then averaged.",
+        "alive samples (at least 1.3 s), then averaged. The cost of transport is each robot's mean joint "
+        "power sum |tau qdot| (sampled at 50 Hz) over its weight m g and its mean speed |v_xy|, averaged over "
+        "robots.",
         tables=[markdown_table(header, rows)], images=images))
 
 

@@ -287,14 +287,17 @@ class Robot:
         mujoco.mj_forward(self.model, self.data)
 
     def truth(self) -> dict[str, np.ndarray]:
-        """Simulator truth for the metrics: body-frame velocities, height above z = 0, quaternion, feet."""
-        d = self.data
+        """Simulator truth for the metrics: body-frame velocities, height above z = 0, quaternion, feet, and the
+        actuators' mechanical power over the robot's weight (``specific_power``, m/s)."""
+        d, m = self.data, self.model
+        power = float(np.abs(d.actuator_force * d.actuator_velocity).sum())
         rot = d.xmat[self.trunk].reshape(3, 3)  # trunk -> world
         feet_w = d.geom_xpos[self.feet].copy()
         return {"lin_vel": rot.T @ d.qvel[self.root_v:self.root_v + 3],
                 "ang_vel": d.qvel[self.root_v + 3:self.root_v + 6].copy(),
                 "height": float(d.qpos[self.root_q + 2]), "quat": d.qpos[self.root_q + 3:self.root_q + 7].copy(),
-                "contact": self.foot_contact(), "foot_w": feet_w, "foot_b": (feet_w - d.xpos[self.trunk]) @ rot}
+                "contact": self.foot_contact(), "foot_w": feet_w, "foot_b": (feet_w - d.xpos[self.trunk]) @ rot,
+                "specific_power": power / (float(m.body_mass.sum()) * M.GRAVITY)}
 
 
 # ---------------------------------------------------------------------------
@@ -320,7 +323,7 @@ def run(controller, robot: Robot, script: CommandScript, control_dt: float,
     steps = int(round(script.duration_s / control_dt))
     controller.reset()
     rows: dict[str, list] = {k: [] for k in ("commands", "lin_vel", "ang_vel", "height", "quat", "contact",
-                                             "foot_w", "foot_b", "alive")}
+                                             "foot_w", "foot_b", "specific_power", "alive")}
     qpos, targets = [robot.data.qpos.copy()], []
     alive, fall_time = True, None
     for k in range(steps):

@@ -283,3 +283,14 @@ def test_falls_by_push_bins_by_hand():
     assert math.isnan(out[2]["fall_rate"])
     with pytest.raises(ValueError, match="push_dv must be"):
         m.falls_by_push(dv[:, :1], fell)
+
+
+def test_cost_of_transport_by_hand():
+    # robot 0: P/(mg) 0.5 then 1.5 m/s at 1 m/s -> 1.0; robot 1: its second sample invalid -> 0.2 / 0.5
+    power = np.array([[0.5, 0.2], [1.5, 9.0]])
+    speed = np.array([[1.0, 0.5], [1.0, 0.1]])
+    alive = np.array([[True, True], [True, False]])
+    np.testing.assert_allclose(m.cost_of_transport(power, speed, alive), [1.0, 0.4])
+    assert np.isnan(m.cost_of_transport(power, speed, np.zeros((2, 2), bool))).all()
+    with pytest.raises(ValueError, match=r"\(T, N\)"):
+        m.cost_of_transport(power[0], speed[0])

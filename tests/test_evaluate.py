@@ -10,6 +10,7 @@ from hydra import compose, initialize_config_dir
 
 import synloco.evaluate as E
 from synloco.checkpoint import CheckpointError
+from synloco.eval import metrics as M
 from synloco.eval.metrics import PAPER_TRUNK_TABLE
 from synloco.policy_io import DEFAULT_POLICY, load_policy
 
@@ -236,6 +237,10 @@ def test_shipped_policy_trots_and_follows_forward_commands():
         assert g["clearance_rear_m"] > 0.03
     for v in (0.25, 0.75):
         assert r.lin_vel[:, speeds == v, 0].mean() == pytest.approx(v, rel=0.10)
+    # the trot's joint power barely grows with speed (1.5 Hz at both), so each metre costs less at 0.75 m/s
+    # (shipped policy: 2.2-2.3 at 0.25 m/s, 1.7-1.9 at 0.75 m/s)
+    cot = M.cost_of_transport(r.specific_power, np.hypot(r.lin_vel[..., 0], r.lin_vel[..., 1]), r.alive)
+    assert cot[speeds == 0.75].max() < cot[speeds == 0.25].min() and 0.5 < cot.min() and cot.max() < 5.0
 
 
 def test_yaw_drift_by_hand():
@@ -249,7 +254,7 @@ def test_yaw_drift_by_hand():
     alive[2:, 2] = False
     r = E.Rollout(dt=0.02, commands=np.zeros((T_, N, 3)), lin_vel=np.zeros((T_, N, 3)), ang_vel=ang, height=z,
                   pitch=z, roll=z, contact=np.zeros((T_, N, 4), bool), foot_w=np.zeros((T_, N, 4, 3)),
-                  foot_b=np.zeros((T_, N, 4, 3)), foot_des_b=np.zeros((T_, N, 4, 3)), alive=alive,
+                  foot_b=np.zeros((T_, N, 4, 3)), foot_des_b=np.zeros((T_, N, 4, 3)), specific_power=z, alive=alive,
                   survived=alive[-1])
     assert E.yaw_drift(r) == pytest.approx((0.1 + 0.0 + 0.3) / 3)
     assert math.isnan(E.yaw_drift(r.select([2]).after(0.06)))  # nothing alive after its fall

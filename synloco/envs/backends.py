@@ -33,6 +33,7 @@ class BatchBackend:
         self.qpos, self.qvel, self.ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
         self.sensordata, self.site_xpos = b.bind("sensordata"), b.bind("site_xpos")
         self.mocap_quat = b.bind("mocap_quat")  # (N, nmocap, 4)
+        self.actuator_force, self.actuator_velocity = b.bind("actuator_force"), b.bind("actuator_velocity")
         self._time = b.bind("time")
         b.reset(keyframe=0)
         self._mass = self._friction = None
@@ -70,6 +71,11 @@ class BatchBackend:
         """(N,) simulation time [s]; MuJoCo sets it to 0 when it resets a blown-up robot."""
         return self._time.reshape(self.n)
 
+    def total_mass(self) -> np.ndarray:
+        """(N,) each robot's mass [kg], its randomised trunk mass included."""
+        masses = self._mass if self._mass is not None else self.model.body_mass[None]
+        return np.broadcast_to(masses.sum(-1), (self.n,)).copy()
+
     _STATE = ("qpos", "qvel", "ctrl", "act", "qacc_warmstart", "time", "mocap_quat")
 
     def state_dict(self) -> dict:
@@ -101,6 +107,7 @@ class PhysicsBackend:
         self.qpos, self.qvel, self.ctrl = d.qpos[None], d.qvel[None], d.ctrl[None]
         self.sensordata, self.site_xpos = d.sensordata[None], d.site_xpos[None]
         self.mocap_quat = d.mocap_quat[None]
+        self.actuator_force, self.actuator_velocity = d.actuator_force[None], d.actuator_velocity[None]
 
     def step(self, nsub: int) -> None:
         self.physics.step(nsub)
@@ -121,3 +128,6 @@ class PhysicsBackend:
 
     def time(self) -> np.ndarray:
         return np.array([self.physics.data.time])
+
+    def total_mass(self) -> np.ndarray:
+        return np.array([self.physics.model.body_mass.sum()])

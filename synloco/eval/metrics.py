@@ -541,6 +541,25 @@ def survival_rate(terminated) -> float:
     return float(np.mean(~arr.reshape(arr.shape[0], -1).any(axis=0)))
 
 
+GRAVITY = 9.81  # m/s^2
+
+
+def cost_of_transport(specific_power, speed, alive=None) -> np.ndarray:
+    """(N,) each robot's mechanical cost of transport: its mean joint power over its weight, divided by
+    its mean speed, ``mean(P / (m g)) / mean(|v|)`` over its valid samples (nan without any).
+
+    ``specific_power`` (T, N): sum over joints of ``|tau * qdot|`` over ``m g`` [m/s]; ``speed`` (T, N)
+    horizontal trunk speed [m/s]; ``alive`` (T, N) bool, the valid samples (default: all).
+    """
+    p, v = np.asarray(specific_power, np.float64), np.asarray(speed, np.float64)
+    if p.ndim != 2 or p.shape != v.shape:
+        raise ValueError(f"specific_power and speed must both be (T, N), got {p.shape} and {v.shape}")
+    ok = np.ones(p.shape, bool) if alive is None else np.asarray(alive, bool)
+    n = ok.sum(0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(n > 0, np.where(ok, p, 0).sum(0) / np.where(ok, v, 0).sum(0), np.nan)
+
+
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
     """Wilson score interval of a rate from ``successes`` of ``n`` trials (default: 95 %): it stays in
     [0, 1] and is not empty at 0 or n successes, where the normal approximation fails."""
