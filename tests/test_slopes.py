@@ -127,3 +127,16 @@ def test_the_dm_control_task_tilts_its_floor_as_the_batch_does():
     grad = env.task._go1(env.physics).ground_grad[0]
     expected = tilt_quat(np.degrees(np.arctan(np.linalg.norm(grad))), np.arctan2(grad[1], grad[0]))
     np.testing.assert_allclose(env.physics.data.mocap_quat[0], expected, atol=1e-12)
+
+
+def test_a_tilted_floor_is_the_slope_ground_and_menagerie_contacts_hold_on_it():
+    """benchmarks/slope_contacts.py: a robot holding its default pose on 10 deg drifts downhill alike on the
+    mocap floor and on the slope ground; Menagerie's contacts hold it."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from slope_contacts import creep_speed
+
+    assert creep_speed("fast, tilted ground") == pytest.approx(creep_speed("fast"), abs=1e-4)
+    assert abs(creep_speed("menagerie")) < 0.005
