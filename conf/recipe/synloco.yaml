@@ -19,13 +19,19 @@
 recipe:
   name: synloco
   phases:
-    # the evaluated envelope (forward 0-1 m/s, sideways +-0.5 m/s, turning +-1 rad/s) instead of the paper's
-    # uniform +-1 m/s on both axes, half of which asks for walking backwards
+    # The evaluated envelope (forward 0-1 m/s, sideways +-0.5 m/s, turning +-1 rad/s) instead of the paper's
+    # uniform +-1 m/s on both axes, half of which asks for walking backwards: seed 0's v_x command slope
+    # passed 0.5 at 6.5 M env steps (iteration 66) where on the paper's commands it took 19.7 M.
+    # The pushes stay the config's (1.8 m/s every 15 s) until the gait phase: the impulse curriculum's
+    # trigger (the tracking term above 0.7) reads the paper's commands, and on this envelope, where standing
+    # still already scores 0.33, the term passed 0.7 at iteration 59 and the curriculum climbed 9 levels in
+    # 10 iterations (2.7 m/s every 5.8 s): 95 % of episodes then ended in a fall.
     - name: commands
       at_iteration: 1
       set:
         env.task.vx_range: [0.0, 1.0]
         env.task.vy_range: [-0.5, 0.5]
+        curriculum.enabled: false
     - name: noise_half
       when: {metric: train/vx_command_slope, above: 0.55, for_iterations: 10}
       set:
@@ -53,8 +59,7 @@ recipe:
         planner.stance_width: 0.2535
         reward.terms.foot_position: 0.6
         reward.terms.swing_contact: -1.0
-        curriculum.enabled: false  # the pushes are the config's from here: 1.8 m/s every 5 s, jitter 1 s
-        env.task.push_interval_s: 5.0
+        env.task.push_interval_s: 5.0  # 1.8 m/s, jitter 1 s
         algo.lr_min: 3.0e-4
     # the gait phase sets the slope back (seed 0: 0.72 -> 0.58, back at 0.70 60 iterations later)
     - name: sharp_tracking
