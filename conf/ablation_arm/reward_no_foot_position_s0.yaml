@@ -1,0 +1,5 @@
+# @package _global_
+# one job of the ablation sweep (results/ablation/): the arm's experiment and seed
+defaults:
+  - /experiment: reward_no_foot_position
+seed: 0
