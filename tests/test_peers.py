@@ -121,7 +121,7 @@ def test_a_replot_of_runs_named_by_a_study_plots_each_name(tmp_path):
 
     b = _bench()
     flat = [{"train/lin_vel_error": 0.8 - 0.1 * i, "train/frames": 100 * (i + 1), "train/lr": 1e-3} for i in range(4)]
-    for name in ("floor", "no_floor"):  # names outside LOOPS, as results/recipe/lr_floor/ has
+    for name in ("floor", "no_floor"):  # names outside LOOPS, as results/recipe/paper_commands/lr_floor/ has
         (tmp_path / f"metrics_{name}_s0.jsonl").write_text("\n".join(json.dumps(h) for h in flat))
     table = b.main(["--replot", "--out", str(tmp_path), "--criteria", "0.65", "--window", "1"])
     assert set(table["runs"]) == {"floor_s0", "no_floor_s0"}

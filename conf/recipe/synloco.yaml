@@ -3,7 +3,7 @@
 # with, then, once the policy follows v*_x, the exploration noise narrows in two steps, the gait readings
 # and pushes at every gait phase come in, the velocity reward sharpens and a share of the episodes walk on
 # slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/ has
-# what seed 0 reached with its flat-ground version on the paper's commands.
+# what seed 0 reached with it, and paper_commands/ with its flat-ground version on the paper's commands.
 #   python -m synloco.train recipe=synloco
 # Why each value (docs/paper_readings.md Sec. 4-6):
 # - The triggers read the v_x command slope (train/vx_command_slope: 0 standing, 1 following v*_x), which
@@ -13,7 +13,7 @@
 #   walking to its command: capped at 0.5 (seed 0, iteration 216) the slope rose from 0.59 to 0.73 and the
 #   yaw error fell from 0.42 to 0.30 rad/s within 10 iterations. Capped early instead (iteration 32) the
 #   yaw error fell as fast but v_x stopped learning: slope 0.12 and lin-vel error 0.83 m/s at iteration 96,
-#   against 0.20 and 0.74 uncapped (results/recipe/early_cap/).
+#   against 0.20 and 0.74 uncapped (results/recipe/paper_commands/early_cap/).
 # - tracking_sigma 0.25 (the paper's) scores a 14 % overshoot at 0.25 m/s 0.995 of 1; 0.1 takes 1.2 % of
 #   the term for it. With 0.25 the gait phase overshot slow commands (0.28 m/s at 0.25, 0.59 at 0.5).
 recipe:

@@ -1,5 +1,5 @@
-checkpoint: outputs/probe_lr_s0/checkpoint_last.pt
-out_dir: outputs/eval2/s0_500_menagerie
+checkpoint: outputs/slopes_s0/checkpoint_last.pt
+out_dir: outputs/eval_slopes_s0_menagerie
 protocols:
 - fixed
 - robustness
@@ -105,7 +105,7 @@ robustness:
       push_max_vel: 1.8
       push_jitter_s: 1.0
     duration_s: 20.0
-    num_robots: 64
+    num_robots: 256
   training_pushes_phase_locked:
     vx: 0.5
     model: {}
@@ -114,7 +114,7 @@ robustness:
       push_max_vel: 1.8
       push_jitter_s: 0.0
     duration_s: 20.0
-    num_robots: 64
+    num_robots: 256
 scenarios: null
 friction_sweep:
 - 0.3
@@ -130,5 +130,5 @@ joystick:
   wz_max: 1.0
   wz_period_s: 7.0
 plots: false
-torch_threads: 1
-nthread: 1
+torch_threads: 2
+nthread: 2
