@@ -34,12 +34,6 @@ from env_throughput import trot_targets  # noqa: E402
 from synloco.envs.go1_model import DEFAULT_JOINT_POS, ModelConfig, build_spec  # noqa: E402
 
 
-def _impratio(value):
-    def edit(spec):
-        spec.option.impratio = value
-    return edit
-
-
 def _noslip(iterations):
     def edit(spec):
         spec.option.noslip_iterations = iterations
@@ -49,7 +43,7 @@ def _noslip(iterations):
 VARIANTS = {  # name: (ModelConfig fields, an edit of the compiled scene's spec or None)
     "fast": ({}, None),
     "menagerie": ({"contact": "menagerie"}, None),
-    "fast, impratio 100": ({}, _impratio(100.0)),
+    "fast, impratio 100": ({"impratio": 100.0}, None),
     "fast, 2 no-slip iterations": ({}, _noslip(2)),
     "fast, tilted ground": ({"ground": "tilted"}, None),
 }

@@ -140,3 +140,12 @@ def test_a_tilted_floor_is_the_slope_ground_and_menagerie_contacts_hold_on_it():
 
     assert creep_speed("fast, tilted ground") == pytest.approx(creep_speed("fast"), abs=1e-4)
     assert abs(creep_speed("menagerie")) < 0.005
+    assert abs(creep_speed("fast, impratio 100")) < 0.02  # env.model.impratio over the fast preset's 1
+
+
+def test_impratio_overrides_the_contact_preset():
+    assert build_scene(ModelConfig()).opt.impratio == 1.0
+    assert build_scene(ModelConfig(impratio=100.0)).opt.impratio == 100.0
+    assert build_scene(ModelConfig(contact="menagerie")).opt.impratio == 100.0
+    with pytest.raises(ValueError, match="impratio"):
+        build_scene(ModelConfig(impratio=0.0))

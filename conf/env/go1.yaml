@@ -3,6 +3,7 @@ nthread: 2            # MuJoCo batched stepping threads
 action_clip: 10.0     # |a| limit before the residual scale
 model:
   contact: fast       # fast (pyramidal, impratio 1, condim 3) | menagerie (elliptic, 100, condim 6)
+  impratio: null      # null: the preset's; 100 holds a standing Go1 on 10 deg under fast (0.013 m/s creep)
   ground: flat        # flat | slope | soft | tilted (each robot's own slope, task.slope_prob)
   slope_deg: 10.0
   foot_friction: 0.8

@@ -94,6 +94,9 @@ class ModelConfig:
     """Options of the compiled scene. All fields are plain values (Hydra friendly)."""
 
     contact: str = "fast"  # one of CONTACT_PRESETS
+    # friction-to-normal impedance ratio over the preset's (None: the preset's). Under "fast" (1) a standing
+    # Go1 creeps down 10 deg at 0.14 m/s; 100 cuts it to 0.013 m/s (benchmarks/slope_contacts.py)
+    impratio: float | None = None
     ground: str = "flat"  # one of GROUND_TYPES
     slope_deg: float = 10.0  # ground="slope": tilt about y; > 0 rises along +x [deg]
     soft_solref: tuple[float, float] = (0.05, 0.6)  # ground="soft": (time const s, damp ratio)
@@ -115,6 +118,8 @@ class ModelConfig:
 
         Range(-MAX_SLOPE_DEG, MAX_SLOPE_DEG).check("slope_deg", self.slope_deg)
         POSITIVE.check("foot_friction", self.foot_friction)
+        if self.impratio is not None:
+            POSITIVE.check("impratio", self.impratio)
         POSITIVE.check("kp", self.kp)
         Range(0, None).check("kd", self.kd)
         Range(-TRUNK_INERTIAL["mass"], None, low_open=True).check("added_trunk_mass (trunk mass must stay > 0 kg)",
@@ -348,7 +353,7 @@ def _apply_options(spec: mujoco.MjSpec, cfg: ModelConfig) -> None:
     preset = CONTACT_PRESETS[cfg.contact]
     spec.option.timestep = cfg.timestep
     spec.option.cone = preset["cone"]
-    spec.option.impratio = preset["impratio"]
+    spec.option.impratio = preset["impratio"] if cfg.impratio is None else cfg.impratio
     for a in spec.actuators:
         a.set_to_position(kp=cfg.kp, kv=cfg.kd)
         name = a.name.split("_")[-1]
