@@ -31,7 +31,7 @@ import mujoco.batch  # noqa: E402
 import numpy as np  # noqa: E402
 
 from env_throughput import trot_targets  # noqa: E402
-from synloco.envs.go1_model import DEFAULT_JOINT_POS, ModelConfig, build_spec  # noqa: E402
+from synloco.envs.go1_model import DEFAULT_JOINT_POS, ModelConfig, build_spec, tilt_quat  # noqa: E402
 
 
 def _noslip(iterations):
@@ -59,13 +59,11 @@ def compile_variant(name: str, **fields) -> mujoco.MjModel:
 
 def creep_speed(name: str, slope_deg: float = 10.0) -> float:
     """Downhill speed [m/s] of a robot holding its default pose on ``slope_deg``, over 2 s after 6 s."""
-    ground = {"ground": "slope", "slope_deg": slope_deg} if "tilted" not in name else {}
-    model = compile_variant(name, **ground)
+    tilted = VARIANTS[name][0].get("ground") == "tilted"
+    model = compile_variant(name, **({} if tilted else {"ground": "slope", "slope_deg": slope_deg}))
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, 0)
-    if "tilted" in name:  # the same slope, as the task draws it: the mocap floor rising along +x
-        from synloco.envs.go1_model import tilt_quat
-
+    if tilted:  # the same slope, as the task draws it: the mocap floor rising along +x
         data.mocap_quat[0] = tilt_quat(np.float64(slope_deg), np.float64(0.0))
     data.qpos[2] = 0.35
     data.ctrl[:] = DEFAULT_JOINT_POS

@@ -285,12 +285,12 @@ def _check_names(what, found: Sequence[str], expected: Sequence[str], path, exac
 # ---------------------------------------------------------------------------
 # scene
 # ---------------------------------------------------------------------------
-def terrain_height(cfg: ModelConfig, xy: np.ndarray) -> np.ndarray:
-    """Ground height [m] under world points ``xy`` (..., 2) for the scene of ``cfg`` (a ``tilted``
-    floor: level, its model pose; the task knows each robot's tilt, :func:`tilt_quat`)."""
+def ground_gradient(cfg: ModelConfig) -> np.ndarray:
+    """(2,) the floor's height gradient: the ground's height at world ``xy`` is ``ground_gradient . xy`` [m]
+    (a ``tilted`` floor is level in the model; the task tilts each robot's, :func:`tilt_quat`)."""
     if cfg.ground == "slope":
-        return xy[..., 0] * math.tan(math.radians(cfg.slope_deg))
-    return np.zeros(xy.shape[:-1])
+        return np.array([math.tan(math.radians(cfg.slope_deg)), 0.0])
+    return np.zeros(2)
 
 
 def tilt_quat(slope_deg: np.ndarray, uphill: np.ndarray) -> np.ndarray:

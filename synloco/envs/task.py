@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from synloco import keys as K
-from synloco.envs.go1_model import (DEFAULT_JOINT_POS, MAX_SLOPE_DEG, ModelConfig, sensor_layout, terrain_height,
+from synloco.envs.go1_model import (DEFAULT_JOINT_POS, MAX_SLOPE_DEG, ModelConfig, ground_gradient, sensor_layout,
                                      tilt_quat)
 from synloco.guards import NON_NEGATIVE, POSITIVE, Range, require_finite
 from synloco.modules.kinematics import foot_positions, leg_odometry
@@ -162,8 +162,7 @@ class Go1Task:
         self.unstable = np.zeros(n, bool)
         self.last_push = np.zeros((n, 2))  # the latest push's dv_xy [m/s], for diagnostics
         # the floor's height gradient under each robot: the ground's height at xy is ground_grad . xy [m]
-        fixed = terrain_height(model_cfg, np.eye(2))
-        self.ground_grad = np.tile(fixed, (n, 1))
+        self.ground_grad = np.tile(ground_gradient(model_cfg), (n, 1))
         self.floor_mocap = int(m.body("floor").mocapid[0]) if model_cfg.ground == "tilted" else None
         c = task_cfg  # per-column noise bound and scale of (ang_vel 3, gravity 3, q 12, qdot 12)
         self._noise_bound = np.repeat([c.noise_ang_vel, c.noise_gravity, c.noise_joint_pos, c.noise_joint_vel],
