@@ -39,6 +39,7 @@ class PlannerConfig:
     init: str = "cloned"  # "cloned": BC weights; "default_pose": motor layer plays the default pose
     hip_mean: Optional[float] = None  # [rad] each hip's mean over the cycle; None: the clone's (CPGNetwork.set_hip_mean)
     stance_width: Optional[float] = None  # [m] feet moved out to +-width/2; None: the clone's (set_stance_width)
+    symmetric: bool = False  # True: the clone's left-right symmetric part (CPGNetwork.symmetrise); False: the clone
 
 
 @dataclass

@@ -60,6 +60,8 @@ def make_planner(cfg: DictConfig) -> GaitPlanner | None:
     planner = load_planner(cfg.planner.weights, cpg)
     if cfg.planner.init == "default_pose":
         fit_default_pose(planner)
+    if cfg.planner.get("symmetric", False):  # before the stance offsets, which read the cycle's mean pose
+        planner.network.symmetrise()
     # .get: configs saved before the keys; config.validate refuses both at once
     if cfg.planner.get("stance_width") is not None:
         planner.network.set_stance_width(cfg.planner.stance_width)

@@ -217,3 +217,56 @@ def test_stance_width_and_hip_mean_together_are_refused():
         cfg = compose("config", overrides=["planner.hip_mean=0.0", "planner.stance_width=0.2535"])
     with pytest.raises(ValueError, match="planner.hip_mean=0.0 and planner.stance_width=0.2535"):
         validate(cfg)
+
+
+def test_mirror_matrix_swaps_the_sides_and_flips_the_hips():
+    m = kinematics.mirror_matrix()
+    torch.testing.assert_close(m @ m, torch.eye(12), atol=0, rtol=0)
+    q = torch.arange(12, dtype=torch.float32) + 1.0  # FR (1, 2, 3), FL (4, 5, 6), RR (7, 8, 9), RL (10, 11, 12)
+    expected = torch.tensor([-4.0, 5, 6, -1, 2, 3, -10, 11, 12, -7, 8, 9])
+    torch.testing.assert_close(m @ q, expected, atol=0, rtol=0)
+    # the mirrored pose's feet are the mirror images of the pose's: same x and z, y negated, sides swapped
+    pose = torch.tensor([0.1, 0.8, -1.6, -0.3, 1.0, -1.9, 0.2, 1.1, -1.7, 0.05, 0.7, -1.5])
+    feet, mirrored = kinematics.foot_positions(pose[None])[0], kinematics.foot_positions((m @ pose)[None])[0]
+    flip = torch.tensor([1.0, -1.0, 1.0])
+    torch.testing.assert_close(mirrored, feet[list(kinematics.MIRROR_LEGS)] * flip, atol=1e-6, rtol=0)
+
+
+def test_symmetrise_makes_each_side_the_other_half_a_cycle_later():
+    """-o is the state half a period on (the oscillator is odd in o), and after symmetrise() the left
+    legs play the right legs' mirror image there; the clone's are 0.05-0.11 rad off. Twice changes nothing."""
+    net = load_default_planner().network
+    phases = np.linspace(0.0, 0.5, 100, endpoint=False)
+    states = net.cycle_states(phases)
+    torch.testing.assert_close(net.cycle_states(phases + 0.5), -states, atol=1e-4, rtol=0)
+    m = kinematics.mirror_matrix()
+    with torch.no_grad():
+        clone_gap = (net(-states) - net(states) @ m.T).abs().max().item()
+        net.symmetrise()
+        weights = net.motor.weight.clone()
+        torch.testing.assert_close(net(-states), net(states) @ m.T, atol=1e-3, rtol=0)
+        net.symmetrise()
+    assert clone_gap > 0.05
+    torch.testing.assert_close(net.motor.weight, weights, atol=1e-7, rtol=0)
+    mean = net.cycle_mean()
+    torch.testing.assert_close(mean[[3, 9]], -mean[[0, 6]], atol=1e-3, rtol=0)  # hips: opposite
+    torch.testing.assert_close(mean[[4, 5, 10, 11]], mean[[1, 2, 7, 8]], atol=1e-3, rtol=0)  # thigh, calf: equal
+
+
+def test_symmetric_planner_comes_from_the_config_and_needs_paired_centres():
+    import synloco.train as T
+    from omegaconf import OmegaConf
+
+    clone = load_default_planner().network
+    cfg = OmegaConf.create({"planner": {"enabled": True, "weights": None, "init": "cloned", "symmetric": False,
+                                        "stance_width": 0.2535}, "cpg": CPGConfig().to_dict()})
+    torch.testing.assert_close(T.make_planner(cfg).network.motor.weight, clone.motor.weight, atol=0, rtol=0)
+    cfg.planner.symmetric = True
+    net = T.make_planner(cfg).network
+    clone.symmetrise()
+    torch.testing.assert_close(net.motor.weight, clone.motor.weight, atol=0, rtol=0)
+    feet = kinematics.foot_positions(net.cycle_joints())  # the stance offset is taken from the symmetric pose
+    torch.testing.assert_close(feet[:, 1, 1].mean(), -feet[:, 0, 1].mean(), atol=1e-3, rtol=0)
+    odd = GaitPlanner.from_config(CPGConfig(num_rbf=21)).network
+    with pytest.raises(ValueError, match="planner.symmetric.*num_rbf=21"):
+        odd.symmetrise()

@@ -9,3 +9,7 @@ init: cloned
 # (0.0: about the Go1's width, the trunk about 1 cm lower). null = the clone's.
 stance_width: null
 hip_mean: null
+# Extension (not in the paper): true replaces the clone's motor weights by their left-right symmetric
+# part, so the left legs play the right legs' mirror image half a cycle later (the dog swings its left
+# thighs 6-10 % wider; synloco.modules.cpg_network.CPGNetwork.symmetrise). false = the clone.
+symmetric: false

@@ -7,6 +7,9 @@ has no bias because the kernels tile the whole cycle, so a constant pose is
 already a weighted sum of them; its weights are fitted by behaviour cloning
 (``synloco.bc``) and start at zero.
 
+:meth:`CPGNetwork.symmetrise` (``planner.symmetric``) replaces the cloned motor weights by their
+left-right symmetric part.
+
 ``joint_offset`` (12,) is added to the motor layer's output. It is zero unless
 :meth:`CPGNetwork.set_stance_width` or :meth:`CPGNetwork.set_hip_mean` sets it,
 and it is a non-persistent buffer: it comes from the config
@@ -74,6 +77,34 @@ class CPGNetwork(nn.Module):
     def cycle_mean(self, num_phases: int = 200) -> torch.Tensor:
         """Each joint's mean over one cycle of the limit cycle, (num_joints,) [rad]."""
         return self.cycle_joints(num_phases).mean(0)
+
+    @torch.no_grad()
+    def symmetrise(self, tol: float = 1.0e-3) -> None:
+        """Make the planned gait left-right symmetric: ``q(-o) = M q(o)``, M = ``kinematics.mirror_matrix()``.
+
+        An extension, not in the paper. ``tanh(alpha R o)`` is odd in o, so ``-o`` is the state
+        half a period on along the same limit cycle, and a symmetric trot's left legs play its right
+        legs' mirror image half a cycle later. The clone's are not: its dog swings the left thighs
+        6-10 % wider and holds the hips 0.15 / 0.22 rad (front) and 0.30 / 0.22 rad (rear) in, so
+        the residual policy has to learn a constant correction against a turn (a robot trained on
+        it drifts at about -0.05 rad/s when asked to walk straight). The new weights are
+        ``(W + M W P) / 2``, P the permutation that moves every RBF centre by half the cycle
+        (``phi(-o) = P phi(o)``); symmetrising twice changes nothing. They replace the motor
+        weights, so checkpoints, exports and the foot-position reward's target all carry them.
+        Raises ``ValueError`` unless the RBF centres come in opposite pairs (an even H) within ``tol``.
+        """
+        self._check_go1()
+        centres = self.rbf.centres
+        h = centres.shape[0]
+        half = h // 2
+        err = (centres + centres.roll(-half, 0)).abs().max().item() if h % 2 == 0 else float("inf")
+        if err > tol:
+            raise ValueError(f"planner.symmetric needs RBF centres in opposite pairs half a cycle apart (an even "
+                             f"cpg.num_rbf); num_rbf={h}, largest mismatch {err:.2g} > {tol:g}")
+        w = self.motor.weight
+        mirror = kinematics.mirror_matrix(w.dtype).to(w.device)
+        shift = torch.eye(h, dtype=w.dtype, device=w.device).roll(-half, 1)  # (P phi)_h = phi_{h + H/2}
+        w.copy_(0.5 * (w + mirror @ w @ shift))
 
     @torch.no_grad()
     def set_hip_mean(self, hip_mean: float | None) -> None:

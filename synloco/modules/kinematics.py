@@ -28,12 +28,27 @@ LEG_SIGN_Y = (-1.0, 1.0, -1.0, 1.0)  # right -, left +
 JOINT_LOWER = (-0.863, -0.686, -2.818) * 4  # Menagerie ranges, (hip, thigh, calf) per leg [rad]
 JOINT_UPPER = (0.863, 4.501, -0.888) * 4  # [rad]
 HOME_POSE = (0.0, 0.9, -1.8) * 4  # Menagerie keyframe "home" [rad]
+MIRROR_LEGS = (1, 0, 3, 2)  # each leg's mirror image in the trunk's sagittal plane: FR <-> FL, RR <-> RL
 
 
 # hip joint positions (4, 3) and hip -> thigh lateral offsets (4,) [m], as lists and float64 arrays
 _HIPS = [[sx * HIP_X, sy * HIP_Y, 0.0] for sx, sy in zip(LEG_SIGN_X, LEG_SIGN_Y)]
 _LATERAL = [sy * THIGH_Y for sy in LEG_SIGN_Y]
 _HIPS_NP, _LATERAL_NP = np.array(_HIPS), np.array(_LATERAL)
+
+
+def mirror_matrix(dtype=torch.float32) -> torch.Tensor:
+    """(12, 12) joints of the pose mirrored in the trunk's sagittal plane: ``q_mirror = M @ q``.
+
+    Each leg takes its mirror leg's angles (FR <-> FL, RR <-> RL), the hip (abduction, axis x)
+    with its sign flipped, since the mirror image of a rotation about x turns the other way;
+    the thigh and calf (axis y) are unchanged. ``M @ M`` is the identity.
+    """
+    m = torch.zeros(12, 12, dtype=dtype)
+    for leg, other in enumerate(MIRROR_LEGS):
+        for j, sign in enumerate((-1.0, 1.0, 1.0)):
+            m[3 * leg + j, 3 * other + j] = sign
+    return m
 
 
 def hip_positions(dtype=torch.float32, device=None) -> torch.Tensor:
