@@ -155,6 +155,30 @@ def test_foot_position_stride_scaled_by_command():
         R.FootPosition(foot_position_stride_speed=0.0)
 
 
+def test_foot_position_twist_stride_by_hand():
+    """Turning at w*_z = 1 rad/s on the spot: a foot at (x, y) strides as if the trunk moved at (-y, x)."""
+    hip_x = [0.1881, 0.1881, -0.1881, -0.1881]
+    side = [-0.127, 0.127, -0.127, 0.127]  # FR, FL, RR, RL lateral [m]
+    desired = [[hx + 0.1, y, -0.25] for hx, y in zip(hip_x, side)]  # 10 cm ahead of the hip: stride s = 0.1
+    twist = R.FootPosition(foot_position_stride_speed=1.0, foot_position_stride="twist")
+    turning = [[hx + 0.1 * -y, y + 0.1 * hx, -0.25] for hx, y in zip(hip_x, side)]
+    td = data(foot_pos_b=turning, foot_pos_des_b=desired, commands=(0.0, 0.0, 1.0))
+    assert term_value(twist, td) == pytest.approx(4.0, abs=1e-5)
+    # the right feet 1.27 cm ahead of their hips, the left ones behind; front feet 1.9 cm left, rear right
+    assert turning[0][0] - hip_x[0] == pytest.approx(0.0127) and turning[1][0] - hip_x[1] == pytest.approx(-0.0127)
+    assert turning[0][1] - side[0] == pytest.approx(0.01881) and turning[2][1] - side[2] == pytest.approx(-0.01881)
+    # sideways at 0.5 m/s: every foot strides half its planned stride to the left, none forward
+    sideways = [[hx, y + 0.05, -0.25] for hx, y in zip(hip_x, side)]
+    td = data(foot_pos_b=sideways, foot_pos_des_b=desired, commands=(0.0, 0.5, 0.0))
+    assert term_value(twist, td) == pytest.approx(4.0, abs=1e-5)
+    # straight ahead it is the forward stride
+    forward = R.FootPosition(foot_position_stride_speed=1.0)
+    td = data(foot_pos_b=turning, foot_pos_des_b=desired, commands=(0.7, 0.0, 0.0))
+    assert term_value(twist, td) == pytest.approx(term_value(forward, td), abs=1e-6)
+    with pytest.raises(ValueError, match="foot_position_stride='turn'.*'forward', 'twist'"):
+        R.FootPosition(foot_position_stride_speed=1.0, foot_position_stride="turn")
+
+
 def test_foot_position_width_sets_the_lateral_targets():
     narrow = [[0.2, -0.09, -0.27], [0.2, 0.08, -0.27], [-0.2, -0.05, -0.27], [-0.2, 0.07, -0.27]]  # planner-like
     wide = [[0.2, -0.125, -0.27], [0.2, 0.125, -0.27], [-0.2, -0.125, -0.27], [-0.2, 0.125, -0.27]]

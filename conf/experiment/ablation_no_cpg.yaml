@@ -8,4 +8,5 @@ name: ablation_no_cpg
 # under a recipe: everything but what this arm removes (the planner's stance, the terms that read it)
 recipe:
   hold: [planner.stance_width, reward.terms.foot_position, reward.terms.swing_contact,
-         reward.foot_position_sigma, reward.foot_position_stride_speed]
+         reward.foot_position_sigma, reward.foot_position_stride_speed,
+         reward.foot_position_stride]

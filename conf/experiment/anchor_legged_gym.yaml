@@ -12,4 +12,5 @@ policy:
 # under a recipe: none of the planner's keys (no planner here)
 recipe:
   hold: [planner.stance_width, reward.terms.foot_position, reward.terms.swing_contact,
-         reward.foot_position_sigma, reward.foot_position_stride_speed]
+         reward.foot_position_sigma, reward.foot_position_stride_speed,
+         reward.foot_position_stride]

@@ -56,6 +56,7 @@ recipe:
       set:
         reward.foot_position_sigma: 0.002
         reward.foot_position_stride_speed: 0.93
+        reward.foot_position_stride: twist  # turning and sideways commands move the foot targets too
         planner.stance_width: 0.2535
         reward.terms.foot_position: 0.6
         reward.terms.swing_contact: -1.0
@@ -78,3 +79,7 @@ recipe:
 env:
   model:
     ground: tilted
+# the clone's left-right symmetric part (its dog swings the left thighs 6-10 % wider, and a policy on
+# the clone drifts clockwise when asked to walk straight; docs/paper_readings.md Sec. 3)
+planner:
+  symmetric: true

@@ -41,6 +41,9 @@ foot_position_sigma: 0.02  # [m^2]
 # whatever the command; with a speed here [m/s] the foot target's stride is scaled by
 # v*_x / speed (synloco.rewards.FootPosition). null = the paper's p_d (FK of q_CPG).
 foot_position_stride_speed: null
+# With a stride speed: forward = the stride scaled by v*_x; twist = each foot's stride by its own velocity
+# under the commanded (v*_x, v*_y, w*_z), so turning and sideways steps have targets too (an extension).
+foot_position_stride: forward
 # Extension (not in the paper): the cloned planner keeps the dog's narrow stance (feet 0.05-0.10 m
 # from the midline); a width here [m] sets every foot target's lateral position to +-width/2
 # (0.253: the Go1's hips at zero). null = the planner's.

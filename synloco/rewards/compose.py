@@ -247,7 +247,8 @@ def make_reward_transform(
         **term_params_: e.g. ``tracking_sigma=0.25``, ``base_height_target=0.27``,
             ``base_height_sigma=8.1e-4``, ``air_time_target=0.5``,
             ``air_time_min_command=0.1`` (None: no gate), ``foot_position_sigma=0.02``,
-            ``foot_position_stride_speed=None`` (None: the paper's planner target).
+            ``foot_position_stride_speed=None`` (None: the paper's planner target),
+            ``foot_position_stride="forward"`` (or ``"twist"``).
 
     Returns:
         a :class:`RewardComposer` to put on a TorchRL env.

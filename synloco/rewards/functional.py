@@ -148,6 +148,25 @@ def scale_stride(foot_pos_des: Tensor, commands: Tensor, centre_x: Tensor, strid
     return torch.cat([x.unsqueeze(-1), foot_pos_des[..., 1:]], dim=-1)
 
 
+def twist_stride(foot_pos_des: Tensor, commands: Tensor, centre_x: Tensor, stride_speed: float) -> Tensor:
+    """The desired feet with the stride each foot takes under the commanded twist (v*_x, v*_y, w*_z).
+
+    A planted foot at body-frame (x, y) sweeps back against the trunk's velocity there,
+    ``u = (v*_x - w*_z y, v*_y + w*_z x)``: turning, the outer feet stride longer than the inner
+    ones, and every foot sweeps sideways. The planner's forward stride (the forward offset
+    ``s`` from ``centre_x``, planned for ``stride_speed`` [m/s] straight ahead) becomes
+    ``s u_x / stride_speed`` forward and ``s u_y / stride_speed`` sideways of the target's own
+    lateral position; x and y are the foot's centre ``centre_x`` and target lateral position.
+    With w*_z = v*_y = 0 it is :func:`scale_stride`. Shapes as in :func:`scale_stride`.
+    """
+    s = foot_pos_des[..., 0] - centre_x  # (*B, F) the planned stride
+    y = foot_pos_des[..., 1]
+    vx, vy, wz = commands[..., 0:1], commands[..., 1:2], commands[..., 2:3]
+    u_x = vx - wz * y
+    u_y = vy + wz * centre_x
+    return torch.stack([centre_x + s * u_x / stride_speed, y + s * u_y / stride_speed, foot_pos_des[..., 2]], dim=-1)
+
+
 def set_stance_width(foot_pos_des: Tensor, side: Tensor, width: float) -> Tensor:
     """The desired feet with their lateral position set to ``side * width / 2``.
 

@@ -320,7 +320,10 @@ class FootPosition(RewardTerm):
     extension, off by default) scales p_d's forward offset from the hip by
     v*_x / stride_speed (:func:`synloco.rewards.functional.scale_stride`), so
     the target stride matches the commanded speed; the planner itself is
-    unchanged. The term then reads ``commands``.
+    unchanged. The term then reads ``commands``. ``foot_position_stride``
+    ``"twist"`` (an extension) scales each foot's stride by its own velocity
+    under the commanded twist, turning and sideways commands included
+    (:func:`synloco.rewards.functional.twist_stride`); ``"forward"`` by v*_x only.
 
     The cloned planner keeps the dog's narrow stance: its feet sit 0.05-0.10 m
     from the trunk's midline (the rear right one 0.05 m), where the Go1's legs,
@@ -343,6 +346,8 @@ class FootPosition(RewardTerm):
             [m], or None for the planner's.
         foot_position_lateral_scale: weight in [0, 1] of the lateral squared
             error (1: the paper's).
+        foot_position_stride: with a stride speed, ``"forward"`` (v*_x) or
+            ``"twist"`` (each foot's velocity under v*_x, v*_y, w*_z).
     """
 
     name = "foot_position"
@@ -350,6 +355,7 @@ class FootPosition(RewardTerm):
     def __init__(
         self, *, foot_position_sigma: float = 0.02, foot_position_stride_speed: float | None = None,
         foot_position_width: float | None = None, foot_position_lateral_scale: float = 1.0,
+        foot_position_stride: str = "forward",
     ):
         reads = [keys.FOOT_POS_B, keys.FOOT_POS_DES_B]
         if foot_position_stride_speed is not None:
@@ -377,17 +383,23 @@ class FootPosition(RewardTerm):
             raise ValueError(
                 f"{self._owner()}: foot_position_lateral_scale must be in [0, 1], got {foot_position_lateral_scale!r}"
             )
+        strides = {"forward": F.scale_stride, "twist": F.twist_stride}
+        if foot_position_stride not in strides:
+            raise ValueError(f"{self._owner()}: foot_position_stride={foot_position_stride!r}; valid choices: "
+                             f"{sorted(strides)}")
+        self.stride = str(foot_position_stride)
+        self._scale_stride = strides[self.stride]
         self._hip_x = hip_positions()[:, 0]  # stride centres (4,) [m], built once, not per step
         self._side = torch.tensor(LEG_SIGN_Y)  # (4,) right -1, left +1
 
     def compute(
         self, foot_pos_b: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None
     ) -> Tensor:
+        if self.width is not None:  # first: a twist stride moves the feet sideways of their stance
+            foot_pos_des_b = F.set_stance_width(foot_pos_des_b, self._side.to(foot_pos_des_b), self.width)
         if self.stride_speed is not None:
             if commands is None:
                 raise ValueError("foot_position: commands are required when foot_position_stride_speed is set")
             centre = self._hip_x.to(foot_pos_des_b)  # no copy when dtype and device already match
-            foot_pos_des_b = F.scale_stride(foot_pos_des_b, commands, centre, self.stride_speed)
-        if self.width is not None:
-            foot_pos_des_b = F.set_stance_width(foot_pos_des_b, self._side.to(foot_pos_des_b), self.width)
+            foot_pos_des_b = self._scale_stride(foot_pos_des_b, commands, centre, self.stride_speed)
         return F.foot_position(foot_pos_b, foot_pos_des_b, self.sigma, self.lateral_scale)
