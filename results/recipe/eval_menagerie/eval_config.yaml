@@ -1,5 +1,5 @@
-checkpoint: outputs/slopes_s0/checkpoint_last.pt
-out_dir: outputs/eval_slopes_s0_menagerie
+checkpoint: outputs/twist_s0/checkpoint_last.pt
+out_dir: outputs/eval_twist_s0_menagerie
 protocols:
 - fixed
 - robustness
