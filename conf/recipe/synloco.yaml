@@ -56,7 +56,9 @@ recipe:
       set:
         reward.foot_position_sigma: 0.002
         reward.foot_position_stride_speed: 0.93
-        reward.foot_position_stride: twist  # turning and sideways commands move the foot targets too
+        # turning and sideways commands move the foot targets too (seed 0: lateral joystick error
+        # 0.17 -> 0.08 m/s against the forward stride with the clone, results/recipe/)
+        reward.foot_position_stride: twist
         planner.stance_width: 0.2535
         reward.terms.foot_position: 0.6
         reward.terms.swing_contact: -1.0
