@@ -128,6 +128,8 @@ def _command_ranges(run: Running, cfg) -> None:
     task = run.task
     for name in ("vx_range", "vy_range", "wz_range"):
         setattr(task.cfg, name, tuple(float(v) for v in cfg.env.task[name]))
+    for name in ("heading_prob", "heading_gain"):  # .get: configs saved before the keys
+        setattr(task.cfg, name, float(cfg.env.task.get(name, getattr(task.cfg, name))))
     task.cfg.validate()
 
 
@@ -205,7 +207,8 @@ def _reward(run: Running, cfg) -> None:
 
 
 _KEYS: dict[str, tuple[Callable, ...]] = {
-    **{f"env.task.{n}": (_command_ranges,) for n in ("vx_range", "vy_range", "wz_range")},
+    **{f"env.task.{n}": (_command_ranges,) for n in ("vx_range", "vy_range", "wz_range", "heading_prob",
+                                                     "heading_gain")},
     "env.task.termination": (_termination,),
     "env.task.push_interval_s": (_pushes,),
     "env.task.push_max_vel": (_pushes,),

@@ -229,6 +229,24 @@ def test_a_phase_tilts_the_floors_of_the_episodes_that_start_after_it():
     assert ((slope >= 4.0) & (slope <= 6.0)).all()
 
 
+def test_a_phase_turns_heading_commands_on_for_the_next_draws():
+    heading = {"name": "heading", "at_iteration": 2, "set": {"env.task.heading_prob": 1.0,
+                                                            "env.task.heading_gain": 2.0}}
+    cfg = _cfg(*TINY, phases=[heading])
+    recipe = Recipe.from_config(cfg)
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner)
+    task = env.base_env.task
+    env.reset()
+    assert not task.heading_mode.any()
+    recipe.step(1, {}, Running(env, None, None, planner, None))
+    assert (task.cfg.heading_prob, task.cfg.heading_gain) == (1.0, 2.0)
+    task.reset(np.arange(task.n))
+    assert task.heading_mode.all()
+    error = np.angle(np.exp(1j * (task.heading_target - task.heading())))
+    np.testing.assert_allclose(task.commands[:, 2], np.clip(2.0 * error, *task.cfg.wz_range))
+
+
 def test_a_phase_in_a_tiny_training_is_logged_printed_and_checkpointed_in_force(tmp_path, capsys):
     cfg = _cfg(*TINY, "algo.iterations=3", f"run_dir={tmp_path}", phases=[PHASE])
     hist = _history(cfg)

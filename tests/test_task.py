@@ -187,3 +187,32 @@ def test_leg_odometry_sees_a_push_through_the_planted_feet():
     assert corr > 0.98 and 0.5 < slope < 1.05, (corr, slope)
     ratio = true[51][:, :2].norm(dim=-1) / dv.norm(dim=-1)  # the push is world-frame, the spawn yaw random
     assert (ratio > 0.7).all() and (ratio < 1.0).all(), ratio  # a little absorbed by the feet within a step
+
+
+def _yaw(quat):
+    """Heading from the rotation matrix's first column (not the task's formula)."""
+    w, x, y, z = np.moveaxis(np.asarray(quat, float), -1, 0)
+    return np.arctan2(2 * (w * z + x * y), w * w + x * x - y * y - z * z)
+
+
+def test_heading_commands_steer_towards_the_target_heading():
+    """heading_prob: w*_z = clip(gain * wrapped (target - heading)) every step for the robots that hold a heading;
+    the others keep their drawn w*_z. Computed here from the trunk quaternion by hand."""
+    task = TaskConfig(push_interval_s=0, randomize=False, heading_prob=0.5, heading_gain=0.8,
+                      wz_range=(-0.6, 0.6))
+    env = Go1Env(num_envs=16, task=task, seed=3)
+    env.reset()
+    t = env.task
+    held = t.heading_mode.copy()
+    assert 0 < held.sum() < 16
+    drawn = t.commands[~held, 2].copy()
+    for _ in range(5):
+        td = env.step(TensorDict({"action": torch.zeros(16, 12)}, batch_size=[16]))["next"]
+        error = t.heading_target - _yaw(env.backend.qpos[:, 3:7])
+        error = (error + np.pi) % (2 * np.pi) - np.pi
+        expected = np.clip(0.8 * error, -0.6, 0.6)
+        np.testing.assert_allclose(td["commands"][held, 2].numpy(), expected[held], atol=1e-6)
+        np.testing.assert_allclose(td["commands"][~held, 2].numpy(), drawn, atol=1e-6)
+    assert (np.abs(expected[held]) == 0.6).any() and (np.abs(expected[held]) < 0.6).any()
+    with pytest.raises(ValueError, match="heading_prob"):
+        TaskConfig(heading_prob=1.5).validate()

@@ -20,6 +20,8 @@ task:
   vy_range: [-1.0, 1.0]
   wz_range: [-1.0, 1.0]
   command_resample_s: 10.0
+  heading_prob: 0.0   # share of command draws that hold a target heading: w* = clip(heading_gain * error)
+  heading_gain: 0.5   # 1/s (legged_gym's)
   termination: trunk  # trunk | non_foot
   randomize: true
   trunk_mass_range: [-1.0, 1.0]

@@ -45,6 +45,11 @@ class TaskConfig:
     vy_range: tuple[float, float] = (-1.0, 1.0)  # m/s
     wz_range: tuple[float, float] = (-1.0, 1.0)  # rad/s
     command_resample_s: float = 10.0
+    # heading commands (legged_gym's heading_command; not in the paper): this share of the command draws
+    # gets a target heading uniform in [-pi, pi) instead of a w*_z, and w*_z = clip(heading_gain * the
+    # heading error) every step within wz_range, so the robot turns to the heading and then holds it
+    heading_prob: float = 0.0
+    heading_gain: float = 0.5  # [1/s]
     # spawn: in the air, default pose, small randomisation
     spawn_height: float = 0.35  # m above the terrain
     spawn_joint_noise: float = 0.05  # rad, uniform +-
@@ -97,6 +102,8 @@ class TaskConfig:
             POSITIVE.check(name, getattr(self, name))
         Range(0, 1, low_open=True).check("filter_alpha", self.filter_alpha)
         Range(0, 1).check("slope_prob", self.slope_prob)
+        Range(0, 1).check("heading_prob", self.heading_prob)
+        POSITIVE.check("heading_gain", self.heading_gain)
         if not 0 <= self.slope_deg_range[0] <= self.slope_deg_range[1] <= MAX_SLOPE_DEG:
             raise ValueError(f"slope_deg_range={tuple(self.slope_deg_range)} is outside its valid range: "
                              f"0 <= low <= high <= {MAX_SLOPE_DEG:g} deg")
@@ -156,6 +163,8 @@ class Go1Task:
         self.air_time, self.last_contact = z(4), np.zeros((n, 4), bool)
         self.leg_velocity = z(3)  # written by observation(): it uses the noisy readings
         self.step_count = np.zeros(n, np.int64)
+        self.heading_mode = np.zeros(n, bool)  # this command draw holds a heading (heading_prob)
+        self.heading_target = z()  # its target heading [rad]
         self.push_offset = np.zeros(n, np.int64)  # this episode's push shift [steps]
         self.features: dict[str, np.ndarray] = {}
         self.terminated, self.truncated = np.zeros(n, bool), np.zeros(n, bool)
@@ -171,9 +180,10 @@ class Go1Task:
 
     _STATE = ("commands", "filtered", "last_action", "prev_action", "q_base", "q_target",
               "last_joint_vel", "joint_acc", "air_time", "last_contact", "step_count",
-              "terminated", "truncated", "unstable", "last_push", "push_offset", "ground_grad")
+              "terminated", "truncated", "unstable", "last_push", "push_offset", "ground_grad",
+              "heading_mode", "heading_target")
     # added later: a checkpoint without one resumes with this value (ground_grad: as constructed)
-    _STATE_SINCE = {"push_offset": 0}
+    _STATE_SINCE = {"push_offset": 0, "heading_mode": False, "heading_target": 0.0}
 
     def state_dict(self) -> dict:
         """Everything that evolves (arrays, features, RNG, push settings), for exact resume."""
@@ -260,6 +270,22 @@ class Go1Task:
             return
         self.commands[ids] = np.stack([self.rng.uniform(*c.vx_range, k), self.rng.uniform(*c.vy_range, k),
                                        self.rng.uniform(*c.wz_range, k)], -1)
+        if c.heading_prob > 0:  # drawn only when on, so runs without it keep their random stream
+            self.heading_mode[ids] = self.rng.random(k) < c.heading_prob
+            self.heading_target[ids] = self.rng.uniform(-math.pi, math.pi, k)
+            self._heading_commands(ids)
+
+    def heading(self, ids: np.ndarray | slice = slice(None)) -> np.ndarray:
+        """The trunk's heading, the yaw of its quaternion [rad]."""
+        w, x, y, z = np.moveaxis(self.backend.qpos[ids, 3:7], -1, 0)
+        return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+    def _heading_commands(self, ids: np.ndarray) -> None:
+        """w*_z of the robots ``ids`` that hold a heading: the gain times the wrapped heading error, in wz_range."""
+        ids = ids[self.heading_mode[ids]]
+        if len(ids):
+            error = np.angle(np.exp(1j * (self.heading_target[ids] - self.heading(ids))))
+            self.commands[ids, 2] = np.clip(self.cfg.heading_gain * error, *self.cfg.wz_range)
 
     # ---- one policy step -----------------------------------------------------
     def apply_action(self, action: np.ndarray, q_base: np.ndarray | None = None) -> None:
@@ -301,6 +327,8 @@ class Go1Task:
         self._push()
         resample = np.flatnonzero(self.step_count % self.resample_steps == 0)
         self._sample_commands(resample)  # the next decision already sees the new command
+        if self.cfg.heading_prob > 0:
+            self._heading_commands(np.arange(self.n))
         self.features[K.COMMANDS] = self.commands.copy()
 
     def _push(self) -> None:
