@@ -62,7 +62,9 @@ PROTOCOLS = ("ramp", "fixed", "robustness", "joystick")
 # what every protocol needs of the task, whatever the config: commands come from the protocol, no time limit,
 # and the ground is the protocol's (a policy trained on slopes drawn per episode is evaluated on the flat
 # ground or on the slope a protocol names)
-PROTOCOL_TASK = {"command_resample_s": 1.0e9, "episode_length_s": 1.0e6, "slope_prob": 0.0, "heading_prob": 0.0}
+# every protocol robot starts facing +x: the slope scenarios' floor rises along +x, so "uphill" is uphill
+PROTOCOL_TASK = {"command_resample_s": 1.0e9, "episode_length_s": 1.0e6, "slope_prob": 0.0, "heading_prob": 0.0,
+                 "spawn_yaw_range": 0.0}
 
 
 # ---------------------------------------------------------------------------

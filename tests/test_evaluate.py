@@ -5,6 +5,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+from omegaconf import OmegaConf
 import pytest
 from hydra import compose, initialize_config_dir
 
@@ -94,6 +95,11 @@ def test_scenario_overrides_reach_the_simulator(checkpoint):
     assert menagerie.model_cfg.contact == "menagerie"
     task = menagerie.task_cfg
     assert task.push_interval_s == 0.0 and task.spawn_yaw_range == 0.0 and task.termination == "non_foot"
+    # the schema's own defaults too (evaluate() called from Python): every robot faces +x, up the slope
+    plain = OmegaConf.structured(E.EvalConfig(checkpoint=str(checkpoint)))
+    up = E.make_protocol_env(pol, plain, 4, model=sc["slope_up_10deg"].model)
+    up.reset()
+    np.testing.assert_allclose(up.base_env.task.heading(), 0.0, atol=1e-9)
 
 
 def test_rollout_records_truth_and_stops_counting_after_a_fall(checkpoint):
