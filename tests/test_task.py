@@ -214,5 +214,8 @@ def test_heading_commands_steer_towards_the_target_heading():
         np.testing.assert_allclose(td["commands"][held, 2].numpy(), expected[held], atol=1e-6)
         np.testing.assert_allclose(td["commands"][~held, 2].numpy(), drawn, atol=1e-6)
     assert (np.abs(expected[held]) == 0.6).any() and (np.abs(expected[held]) < 0.6).any()
+    t.cfg.heading_prob = 0.0  # turned off (a recipe phase may): the next draws keep their own w*_z
+    t.reset(np.arange(16))
+    assert not t.heading_mode.any()
     with pytest.raises(ValueError, match="heading_prob"):
         TaskConfig(heading_prob=1.5).validate()

@@ -239,6 +239,7 @@ class Go1Task:
         b.ctrl[ids] = q
         b.forward(ids)
         self._sample_commands(ids)
+        self._heading_commands(ids)
         self.filtered[ids] = q
         self.q_base[ids] = self.default_q
         self.q_target[ids] = q
@@ -273,7 +274,8 @@ class Go1Task:
         if c.heading_prob > 0:  # drawn only when on, so runs without it keep their random stream
             self.heading_mode[ids] = self.rng.random(k) < c.heading_prob
             self.heading_target[ids] = self.rng.uniform(-math.pi, math.pi, k)
-            self._heading_commands(ids)
+        else:  # a recipe may turn it off: these draws keep their w*_z
+            self.heading_mode[ids] = False
 
     def heading(self, ids: np.ndarray | slice = slice(None)) -> np.ndarray:
         """The trunk's heading, the yaw of its quaternion [rad]."""
@@ -327,8 +329,7 @@ class Go1Task:
         self._push()
         resample = np.flatnonzero(self.step_count % self.resample_steps == 0)
         self._sample_commands(resample)  # the next decision already sees the new command
-        if self.cfg.heading_prob > 0:
-            self._heading_commands(np.arange(self.n))
+        self._heading_commands(np.arange(self.n))
         self.features[K.COMMANDS] = self.commands.copy()
 
     def _push(self) -> None:

@@ -387,8 +387,7 @@ class FootPosition(RewardTerm):
         if foot_position_stride not in strides:
             raise ValueError(f"{self._owner()}: foot_position_stride={foot_position_stride!r}; valid choices: "
                              f"{sorted(strides)}")
-        self.stride = str(foot_position_stride)
-        self._scale_stride = strides[self.stride]
+        self._scale_stride = strides[foot_position_stride]
         self._hip_x = hip_positions()[:, 0]  # stride centres (4,) [m], built once, not per step
         self._side = torch.tensor(LEG_SIGN_Y)  # (4,) right -1, left +1
 
