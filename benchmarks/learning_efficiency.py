@@ -45,7 +45,8 @@ def compose(overrides: list[str], seed: int, run_dir: Path):
     import synloco.train  # noqa: F401  (registers the config schema)
 
     with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
-        return hydra_compose("config", overrides=[*overrides, f"seed={seed}", f"run_dir={run_dir}",
+        # recipe=none: both loops on the config's fixed values (rsl_rl's loop has no recipe); an override may set one
+        return hydra_compose("config", overrides=["recipe=none", *overrides, f"seed={seed}", f"run_dir={run_dir}",
                                                   "logger.mode=disabled", "checkpoint_every=0"])
 
 

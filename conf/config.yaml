@@ -8,7 +8,7 @@ defaults:
   - reward: synloco
   - algo: ppo_paper
   - curriculum: impulse
-  - recipe: none      # what changes during the run, and when (conf/recipe/shipped.yaml: the shipped policy's)
+  - recipe: synloco   # what changes during the run, and when: from scratch to tracking (none: the paper's fixed values)
   - logger: wandb_offline
   - override hydra/job_logging: stdout
   - _self_

@@ -23,8 +23,10 @@ CONF = str(Path(__file__).resolve().parents[1] / "conf")
 
 
 def _cfg(*overrides, phases=None):
+    """The config with ``overrides``; on ``recipe=none`` (the paper's fixed values) unless they name a recipe."""
+    base = [] if any(o.startswith("recipe=") for o in overrides) else ["recipe=none"]
     with initialize_config_dir(config_dir=CONF, version_base=None):
-        cfg = compose("config", overrides=["+experiment=synloco", *overrides])
+        cfg = compose("config", overrides=["+experiment=synloco", *base, *overrides])
     if phases is not None:
         cfg = OmegaConf.merge(cfg, {"recipe": {"name": "test", "phases": phases}})
     return cfg
@@ -185,6 +187,19 @@ def test_the_synloco_recipe_builds_on_the_floor_its_slopes_need():
     last = recipe.config_after(len(recipe.phases))
     assert last.env.task.slope_prob == 0.5 and list(last.env.task.vx_range) == [0.0, 1.0]
     assert recipe.config_after(len(recipe.phases) - 1).env.task.slope_prob == 0.0
+
+
+@pytest.mark.parametrize("overrides, recipe", [([], "synloco"), (["+experiment=ablation_no_cpg"], "synloco"),
+                                               (["+experiment=anchor_legged_gym"], "none"),
+                                               (["+experiment=anchor_legged_gym", "recipe=synloco"], "synloco"),
+                                               (["recipe=none"], "none")])
+def test_a_plain_run_trains_on_the_synloco_recipe(overrides, recipe):
+    """``python -m synloco.train`` (and every arm) runs the from-scratch recipe; the legged_gym anchor keeps its
+    fixed setting unless a recipe is named."""
+    with initialize_config_dir(config_dir=CONF, version_base=None):
+        cfg = compose("config", overrides=overrides)
+    assert cfg.recipe.name == recipe
+    assert (len(cfg.recipe.phases) > 0) == (recipe == "synloco")
 
 
 @pytest.mark.parametrize("arm", ["ablation_no_cpg", "anchor_legged_gym", "reward_no_foot_position"])

@@ -49,7 +49,7 @@ def _cfg(*overrides):
 
 
 def test_same_seed_training_gives_the_recorded_losses_and_metrics(tmp_path):
-    hist = T.train(_cfg(*SHORT, f"run_dir={tmp_path}"))["history"]
+    hist = T.train(_cfg(*SHORT, "recipe=none", f"run_dir={tmp_path}"))["history"]  # the recording's fixed config
     assert len(hist) == len(RECORDED)
     for it, (got, want) in enumerate(zip(hist, RECORDED), start=1):
         for key, value in want.items():

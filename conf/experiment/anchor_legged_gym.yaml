@@ -6,10 +6,11 @@
 defaults:
   - override /planner: none
   - override /reward: no_foot_position
+  - override /recipe: none  # legged_gym's fixed setting throughout
 name: anchor_legged_gym
 policy:
   actor_privileged: [base_lin_vel]
-# under a recipe: none of the planner's keys (no planner here)
+# under a recipe (recipe=synloco on the command line): none of the planner's keys (no planner here)
 recipe:
   hold: [planner.stance_width, reward.terms.foot_position, reward.terms.swing_contact,
          reward.foot_position_sigma, reward.foot_position_stride_speed,
