@@ -86,7 +86,8 @@ def test_planner_restarts_at_phase_zero_per_env_under_partial_resets_in_a_collec
         assert (k == torch.arange(steps) % length).all()
         assert (batch[IS_INIT][i, :, 0] == (k == 0)).all()  # restarts only where that env was reset
         torch.testing.assert_close(batch[CPG_SIGNAL][i], expected[k], rtol=0, atol=0)
-        torch.testing.assert_close(batch[Q_CPG][i], expected_q[k], rtol=0, atol=0)
+        # the same inputs through the network at another batch size: BLAS may round the last bit differently
+        torch.testing.assert_close(batch[Q_CPG][i], expected_q[k], rtol=0, atol=2e-6)
         torch.testing.assert_close(batch["next", CPG_STATE][i, :-1][k[1:] != 0], batch[CPG_STATE][i, 1:][k[1:] != 0])
 
 

@@ -51,6 +51,10 @@ recipe:
     # 360) the floor at 3e-4 against none: diagonal correlation 0.14 / 0.39 / 0.64 / 0.67 against 0.06 /
     # 0.24 / 0.32 / 0.49 at 0.25-1 m/s, trot at 0.75 and 1 m/s against at 1 m/s for half the robots, yaw
     # drift 0.014-0.045 against 0.018-0.108 rad/s.
+    # With heading commands (heading_prob 0.5) from the first phase, and the non-foot termination and
+    # air_time_target 0.3 here, seed 0 drifted less straight ahead (0.04-0.11 against 0.05-0.15 rad/s)
+    # but rolled more (std 2.7-3.1 against 1.8-2.2 deg) and fell more under the training push
+    # (14.5 % against 10.5 %): results/recipe/heading_commands/.
     - name: gait
       when: {metric: train/vx_command_slope, above: 0.65, for_iterations: 10}
       set:
