@@ -22,6 +22,8 @@ EXPERIMENTS = sorted(p.stem for p in Path(CONF, "experiment").glob("*.yaml"))
 TINY = ["algo.num_envs=8", "algo.steps_per_env=8", "algo.num_minibatches=2", "algo.epochs=1",
         "algo.iterations=2", "logger.mode=disabled", "logger.progress=false", "torch_threads=1",
         "env.nthread=1", "checkpoint_every=0"]
+# the config's values for the whole run (the synloco recipe's first phase turns the push curriculum off)
+FIXED = [*TINY, "recipe=none"]
 
 
 def _cfg(*overrides):
@@ -132,17 +134,17 @@ def test_resume_gives_the_same_metrics_as_an_uninterrupted_run(tmp_path):
 def test_resume_trains_with_the_pushes_the_config_asks_for(tmp_path, capsys):
     """The checkpoint's env state holds the pushes it trained with; a resumed run that changes them must get
     the new ones, and say so, not silently keep the checkpoint's."""
-    T.train(_cfg(*TINY, "recipe=none", "curriculum=none", f"run_dir={tmp_path / 'a'}"))
+    T.train(_cfg(*FIXED, "curriculum=none", f"run_dir={tmp_path / 'a'}"))
     ckpt = f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}"
-    same = T.train(_cfg(*TINY, "recipe=none", "curriculum=none", "algo.iterations=3", f"run_dir={tmp_path / 'b'}", ckpt))["history"]
+    same = T.train(_cfg(*FIXED, "curriculum=none", "algo.iterations=3", f"run_dir={tmp_path / 'b'}", ckpt))["history"]
     assert [(h["train/push_interval_s"], h["train/push_max_vel"]) for h in same] == [(15.0, 1.8)]
     assert "pushes:" not in capsys.readouterr().out
-    hist = T.train(_cfg(*TINY, "recipe=none", "curriculum=none", "algo.iterations=4", "env.task.push_interval_s=2.5", "env.task.push_max_vel=2.2",
+    hist = T.train(_cfg(*FIXED, "curriculum=none", "algo.iterations=4", "env.task.push_interval_s=2.5", "env.task.push_max_vel=2.2",
                         f"run_dir={tmp_path / 'c'}", ckpt))["history"]
     assert [(h["train/push_interval_s"], h["train/push_max_vel"]) for h in hist] == [(2.5, 2.2)] * 2
     assert "pushes: every 2.5 s up to 2.2 m/s (the checkpoint's env trained with every 15 s up to 1.8 m/s)" in (
         capsys.readouterr().out)
-    curriculum = T.train(_cfg(*TINY, "recipe=none", "algo.iterations=3", "curriculum=impulse", "env.task.push_interval_s=2.5",
+    curriculum = T.train(_cfg(*FIXED, "algo.iterations=3", "curriculum=impulse", "env.task.push_interval_s=2.5",
                               f"run_dir={tmp_path / 'd'}", ckpt))["history"]
     assert curriculum[0]["train/push_interval_s"] == 15.0  # the curriculum's start, not the config's
 
@@ -166,10 +168,10 @@ def test_noise_std_cap_holds_from_the_first_collection(tmp_path):
 def test_logged_pushes_are_the_ones_in_force(tmp_path):
     """With the curriculum off the env's own push setting holds, and the log says so, not the curriculum's
     unused start value (15 s)."""
-    hist = T.train(_cfg(*TINY, "recipe=none", "curriculum=none", "env.task.push_interval_s=5.0", "env.task.push_max_vel=1.2",
+    hist = T.train(_cfg(*FIXED, "curriculum=none", "env.task.push_interval_s=5.0", "env.task.push_max_vel=1.2",
                         f"run_dir={tmp_path}"))["history"]
     assert [(h["train/push_interval_s"], h["train/push_max_vel"]) for h in hist] == [(5.0, 1.2)] * 2
-    hist = T.train(_cfg(*TINY, "recipe=none", "curriculum.start_interval_s=12.0", f"run_dir={tmp_path}/on"))["history"]
+    hist = T.train(_cfg(*FIXED, "curriculum.start_interval_s=12.0", f"run_dir={tmp_path}/on"))["history"]
     assert hist[0]["train/push_interval_s"] == pytest.approx(12.0)
 
 
