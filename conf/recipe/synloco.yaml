@@ -54,7 +54,9 @@ recipe:
     # With heading commands (heading_prob 0.5) from the first phase, and the non-foot termination and
     # air_time_target 0.3 here, seed 0 drifted less straight ahead (0.04-0.11 against 0.05-0.15 rad/s)
     # but rolled more (std 2.7-3.1 against 1.8-2.2 deg) and fell more under the training push
-    # (14.5 % against 10.5 %): results/recipe/heading_commands/.
+    # (14.5 % against 10.5 %): results/recipe/heading_commands/. Heading commands alone rolled and fell
+    # as much (std 2.5-3.4 deg, 18.0 % falls) and turned 29 deg in 10 s on the 10 deg uphill against
+    # 119: results/recipe/heading_only/.
     - name: gait
       when: {metric: train/vx_command_slope, above: 0.65, for_iterations: 10}
       set:
