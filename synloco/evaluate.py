@@ -668,6 +668,7 @@ def joystick_protocol(ctx: Context) -> dict:
     ctx.varying.append(r)
     out = {"survival_rate": M.survival_rate(~r.alive),
            **{name: channel_tracking(r, i) for i, name in enumerate(("vx", "vy", "wz"))}}
+    out["wz"]["cycle"] = yaw_cycle_tracking(r)
     images = []
     if ctx.cfg.plots and r.survived.any():
         images.append(plot_joystick(r.select(r.survived), ctx.out / "joystick.png"))
@@ -676,9 +677,25 @@ def joystick_protocol(ctx: Context) -> dict:
         f"v*_x = {js.vx_max:g} (1 - cos(2 pi t / {js.vx_period_s:g} s)) / 2, v*_y = {js.vy_max:g} sin(2 pi t / "
         f"{js.vy_period_s:g} s), w*_z = {js.wz_max:g} sin(2 pi t / {js.wz_period_s:g} s), {d.joystick:g} s, "
         f"{n} robots. Survival {out['survival_rate']:.0%}; mean |v*_x - v_x| {_fmt(out['vx']['mae'])} m/s, "
-        f"mean |v*_y - v_y| {_fmt(out['vy']['mae'])} m/s, mean |w*_z - w_z| {_fmt(out['wz']['mae'])} rad/s.",
+        f"mean |v*_y - v_y| {_fmt(out['vy']['mae'])} m/s, mean |w*_z - w_z| {_fmt(out['wz']['mae'])} rad/s. "
+        f"Averaged over one gait cycle ({_fmt(out['wz']['cycle']['cycle_s'], 2)} s), w_z = "
+        f"{_fmt(out['wz']['cycle']['gain'], 2)} w*_z {out['wz']['cycle']['offset']:+.3f} rad/s (mean error "
+        f"{_fmt(out['wz']['cycle']['cycle_mae'])} rad/s); about that average w_z oscillates with a std of "
+        f"{_fmt(out['wz']['cycle']['wobble_std'])} rad/s (the gait's own yaw).",
         images=images))
     return out
+
+
+def yaw_cycle_tracking(r: Rollout) -> dict[str, float]:
+    """w_z against w*_z averaged over one gait cycle (:func:`synloco.eval.metrics.cycle_tracking`): the
+    turning gain and error the step frequency's yaw wobble leaves out, and that wobble's std [rad/s].
+    The cycle is the median over robots of the rollout's stepping frequency; nan without one."""
+    freqs = [M.gait_frequency(r.contact[:, i], r.dt) for i in range(r.alive.shape[1]) if r.survived[i]]
+    freq = float(np.nanmedian(freqs)) if freqs and not np.all(np.isnan(freqs)) else NAN
+    if not np.isfinite(freq) or freq <= 0:
+        return {"cycle_s": NAN, "gain": NAN, "offset": NAN, "cycle_mae": NAN, "wobble_std": NAN}
+    window = max(1, int(round(1.0 / (freq * r.dt))))
+    return {"cycle_s": window * r.dt, **M.cycle_tracking(r.ang_vel[..., 2], r.commands[..., 2], window, r.alive)}
 
 
 def plot_joystick(r: Rollout, path: Path) -> Path:

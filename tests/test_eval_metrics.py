@@ -294,3 +294,26 @@ def test_cost_of_transport_by_hand():
     assert np.isnan(m.cost_of_transport(power, speed, np.zeros((2, 2), bool))).all()
     with pytest.raises(ValueError, match=r"\(T, N\)"):
         m.cost_of_transport(power[0], speed[0])
+
+
+def test_cycle_tracking_separates_the_turning_gain_from_the_gaits_wobble():
+    """w = 0.5 w* + 0.02 + 0.3 sin(2 pi t / 25 steps) on a ramp command: one 25-step cycle averages the
+    sine out exactly, so the line is the gain and offset, and the wobble is the sine (std 0.3 / sqrt 2)."""
+    from synloco.eval.metrics import cycle_tracking
+
+    t = np.arange(524)[:, None]  # 500 windows: 20 whole cycles of centres
+    command = np.linspace(-1.0, 1.0, 524)[:, None] * np.ones((1, 3))
+    velocity = 0.5 * command + 0.02 + 0.3 * np.sin(2 * np.pi * t / 25)
+    out = cycle_tracking(velocity, command, window=25)
+    assert out["gain"] == pytest.approx(0.5, abs=1e-9) and out["offset"] == pytest.approx(0.02, abs=1e-9)
+    # the averaged error |0.5 c + 0.02 - c| = |0.02 - 0.5 c| over the averaged ramp
+    ca = np.convolve(command[:, 0], np.ones(25) / 25, "valid")
+    assert out["cycle_mae"] == pytest.approx(np.abs(0.02 - 0.5 * ca).mean(), abs=1e-9)
+    assert out["wobble_std"] == pytest.approx(0.3 / np.sqrt(2), rel=1e-9)
+    # windows that hold an invalid sample are left out; none valid gives nan
+    valid = np.ones_like(velocity, bool)
+    valid[:, 1:] = False
+    assert cycle_tracking(velocity, command, 25, valid)["gain"] == pytest.approx(0.5, abs=1e-9)
+    assert np.isnan(cycle_tracking(velocity, command, 25, np.zeros_like(valid))["gain"])
+    with pytest.raises(ValueError, match="window must be at least 1"):
+        cycle_tracking(velocity, command, 0)

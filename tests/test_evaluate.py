@@ -264,3 +264,18 @@ def test_yaw_drift_by_hand():
                   survived=alive[-1])
     assert E.yaw_drift(r) == pytest.approx((0.1 + 0.0 + 0.3) / 3)
     assert math.isnan(E.yaw_drift(r.select([2]).after(0.06)))  # nothing alive after its fall
+
+
+def test_the_joystick_yaw_splits_into_turning_gain_and_the_trots_wobble():
+    """The shipped policy driven by the joystick for 8 s (2 robots): the cycle is its 1.5 Hz trot's (33 steps
+    of 0.02 s), it turns slower than commanded (gain below 1), and its trot yaws the trunk about that
+    cycle's mean at every step, so the instantaneous error exceeds the cycle-averaged one."""
+    pol = load_policy(None)
+    js = E.Joystick()
+    env = E.make_protocol_env(pol, eval_cfg(), num_envs=2)
+    r = E.run_rollout(pol, env, lambda k: np.tile(E.joystick_command([k * 0.02], js), (2, 1)), steps=400,
+                      settle_steps=50)
+    c = E.yaw_cycle_tracking(r)
+    assert c["cycle_s"] == pytest.approx(0.66)
+    assert 0.1 < c["gain"] < 1.0 and c["wobble_std"] > 0.05
+    assert c["cycle_mae"] < E.channel_tracking(r, 2)["mae"]

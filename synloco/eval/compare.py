@@ -59,6 +59,9 @@ def rows(reports: Sequence[dict]) -> list[tuple[str, Getter, str]]:
         out.append((f"duty factor (mean of 4) @ {s}", _mean_duty(s), ".2f"))
     for ch, unit in (("vx", "m/s"), ("vy", "m/s"), ("wz", "rad/s")):
         out.append((f"joystick {ch} MAE ({unit})", _path("joystick", ch, "mae"), ".3f"))
+    out.append(("joystick w_z gain, one gait cycle averaged", _path("joystick", "wz", "cycle", "gain"), ".2f"))
+    out.append(("joystick w_z MAE, one gait cycle averaged (rad/s)", _path("joystick", "wz", "cycle", "cycle_mae"), ".3f"))
+    out.append(("joystick w_z wobble std (rad/s)", _path("joystick", "wz", "cycle", "wobble_std"), ".3f"))
     for k in ROBUSTNESS:
         out.append((f"{k}: survival", _path("robustness", k, "survival_rate"), ".3f"))
         out.append((f"{k}: speed ratio", _path("robustness", k, "speed_ratio"), ".2f"))

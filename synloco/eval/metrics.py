@@ -415,6 +415,43 @@ def tracking_stats(velocity, command) -> dict[str, float]:
     }
 
 
+def _window_mean(x: np.ndarray, window: int) -> np.ndarray:
+    """(T - window + 1, N) means of ``window`` consecutive rows of a (T, N) array."""
+    c = np.cumsum(np.concatenate([np.zeros((1, x.shape[1])), x], 0), 0)
+    return (c[window:] - c[:-window]) / window
+
+
+def cycle_tracking(velocity, command, window: int, valid=None) -> dict[str, float]:
+    """Tracking split into what a gait cycle averages out and what it does not.
+
+    ``velocity`` and ``command`` (T, N), ``window`` the steps of one gait cycle, ``valid``
+    (T, N) bool (default all). Over the windows a robot is valid throughout: ``gain`` and
+    ``offset`` of the least-squares line from the cycle-averaged command to the cycle-averaged
+    velocity, ``cycle_mae`` the mean |averaged velocity - averaged command|, and ``wobble_std``
+    the std of the velocity about its cycle average at the window's centre (the oscillation
+    the gait itself makes, e.g. a trot's yaw at the step frequency). Nan where no window is valid.
+    """
+    v = np.asarray(velocity, dtype=np.float64)
+    c = np.broadcast_to(np.asarray(command, dtype=np.float64), v.shape)
+    if v.ndim != 2:
+        raise ValueError(f"velocity must have shape (T, N), got {v.shape}")
+    if window < 1:
+        raise ValueError(f"window must be at least 1 step, got {window}")
+    ok = np.ones(v.shape, bool) if valid is None else np.asarray(valid, bool)
+    nan = {"gain": _NAN, "offset": _NAN, "cycle_mae": _NAN, "wobble_std": _NAN}
+    if v.shape[0] < window:
+        return nan
+    full = _window_mean(ok.astype(np.float64), window) == 1.0
+    if not full.any():
+        return nan
+    va, ca = _window_mean(v, window)[full], _window_mean(c, window)[full]
+    centre = window // 2
+    wobble = v[centre:centre + full.shape[0]][full] - va
+    gain, offset = np.polyfit(ca, va, 1) if np.ptp(ca) > 0 else (_NAN, float(va.mean() - ca.mean()))
+    return {"gain": float(gain), "offset": float(offset), "cycle_mae": float(np.abs(va - ca).mean()),
+            "wobble_std": float(wobble.std())}
+
+
 def heading_change(yaw_rate, dt: float, valid=None) -> np.ndarray:
     """(N,) heading change [rad] of each robot: its yaw rate integrated over time.
 
