@@ -63,6 +63,22 @@ def test_tracking_ang_vel():
     assert term_value(R.TrackingAngVel(), td) == pytest.approx(math.exp(-1.0))
 
 
+def test_the_yaw_kernel_can_keep_its_own_sigma_when_the_linear_one_sharpens():
+    """make_reward_transform hands tracking_sigma to both tracking terms and tracking_ang_sigma to the yaw
+    term alone: with 0.1 and 0.25, a 0.5 m/s forward error scores exp(-2.5) and a 0.5 rad/s yaw error exp(-1)."""
+    from synloco.rewards import make_reward_transform
+
+    rewards = make_reward_transform({"tracking_lin_vel": 1.0, "tracking_ang_vel": 1.0}, tracking_sigma=0.1,
+                                    tracking_ang_sigma=0.25)
+    lin, ang = rewards.terms["tracking_lin_vel"], rewards.terms["tracking_ang_vel"]
+    td = data(commands=[1.0, 0.0, 0.5], base_lin_vel=[0.5, 0.0, 0.0], base_ang_vel=[0.0, 0.0, 0.0])
+    assert term_value(lin, td) == pytest.approx(math.exp(-2.5))
+    assert term_value(ang, td) == pytest.approx(math.exp(-1.0))
+    assert term_value(R.TrackingAngVel(tracking_sigma=0.1), td) == pytest.approx(math.exp(-2.5))
+    with pytest.raises(ValueError, match="tracking_ang_sigma must be > 0"):
+        R.TrackingAngVel(tracking_ang_sigma=0.0)
+
+
 def test_lin_vel_z_and_ang_vel_xy():
     assert term_value(R.LinVelZ(), data(base_lin_vel=[1.0, 2.0, 3.0])) == pytest.approx(9.0)
     assert term_value(R.AngVelXY(), data(base_ang_vel=[1.0, 2.0, 3.0])) == pytest.approx(5.0)

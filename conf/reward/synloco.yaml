@@ -28,6 +28,7 @@ only_positive: false
 
 # Term parameters (each goes to the selected terms that accept it).
 tracking_sigma: 0.25  # [m^2/s^2] linear, [rad^2/s^2] angular velocity tracking
+tracking_ang_sigma: null  # [rad^2/s^2] the angular kernel alone (an extension); null = tracking_sigma
 # docs/paper_readings.md Sec. 5: h* is the Go1's nominal trunk height in the simulator
 # (about 0.26-0.27 m in the MuJoCo home pose); the paper's 0.317 m is the real robot's.
 base_height_target: 0.27  # [m]

@@ -64,13 +64,20 @@ class TrackingAngVel(RewardTerm):
     Args:
         tracking_sigma: denominator [rad^2/s^2], 0.25 in the paper (shared
             with :class:`TrackingLinVel` in the flat reward config).
+        tracking_ang_sigma: this term's own denominator [rad^2/s^2] (an
+            extension); None uses ``tracking_sigma``. A sharper linear kernel
+            then leaves the yaw kernel's slope at large errors as it was:
+            d/de exp(-e^2/s) at e = 0.5 rad/s is -1.5 with s = 0.25, -0.8 with 0.1.
     """
 
     name = "tracking_ang_vel"
 
-    def __init__(self, *, tracking_sigma: float = 0.25):
+    def __init__(self, *, tracking_sigma: float = 0.25, tracking_ang_sigma: float | None = None):
         super().__init__(reads=[keys.COMMANDS, keys.BASE_ANG_VEL])
-        self.sigma = check_number(self._owner(), "tracking_sigma", tracking_sigma, positive=True)
+        if tracking_ang_sigma is None:
+            self.sigma = check_number(self._owner(), "tracking_sigma", tracking_sigma, positive=True)
+        else:
+            self.sigma = check_number(self._owner(), "tracking_ang_sigma", tracking_ang_sigma, positive=True)
 
     def compute(self, commands: Tensor, base_ang_vel: Tensor) -> Tensor:
         return F.tracking_ang_vel(commands, base_ang_vel, self.sigma)
