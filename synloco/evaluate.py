@@ -690,11 +690,10 @@ def yaw_cycle_tracking(r: Rollout) -> dict[str, float]:
     """w_z against w*_z averaged over one gait cycle (:func:`synloco.eval.metrics.cycle_tracking`): the
     turning gain and error the step frequency's yaw wobble leaves out, and that wobble's std [rad/s].
     The cycle is the median over robots of the rollout's stepping frequency; nan without one."""
-    freqs = [M.gait_frequency(r.contact[:, i], r.dt) for i in range(r.alive.shape[1]) if r.survived[i]]
-    freq = float(np.nanmedian(freqs)) if freqs and not np.all(np.isnan(freqs)) else NAN
-    if not np.isfinite(freq) or freq <= 0:
-        return {"cycle_s": NAN, "gain": NAN, "offset": NAN, "cycle_mae": NAN, "wobble_std": NAN}
-    window = max(1, int(round(1.0 / (freq * r.dt))))
+    freqs = [f for i in np.flatnonzero(r.survived) if np.isfinite(f := M.gait_frequency(r.contact[:, i], r.dt))]
+    if not freqs:
+        return {"cycle_s": NAN, **M.NO_CYCLE}
+    window = max(1, int(round(1.0 / (float(np.median(freqs)) * r.dt))))
     return {"cycle_s": window * r.dt, **M.cycle_tracking(r.ang_vel[..., 2], r.commands[..., 2], window, r.alive)}
 
 

@@ -22,19 +22,25 @@ ROBUSTNESS = ("training_pushes", "pushes", "slope_up_10deg", "slope_down_10deg",
 Getter = Callable[[dict], float | None]
 
 
+def _lookup(m, keys: Sequence[str]):
+    """The value at ``keys`` in the nested report, or None where a level is missing."""
+    for k in keys:
+        if not isinstance(m, dict) or k not in m:
+            return None
+        m = m[k]
+    return m
+
+
 def _path(*keys: str) -> Getter:
     def get(m: dict) -> float | None:
-        for k in keys:
-            if not isinstance(m, dict) or k not in m:
-                return None
-            m = m[k]
-        return m if isinstance(m, (int, float)) else None
+        v = _lookup(m, keys)
+        return v if isinstance(v, (int, float)) else None
     return get
 
 
 def _mean_duty(speed: str) -> Getter:
     def get(m: dict) -> float | None:
-        duty = m.get("fixed", {}).get(speed, {}).get("gait", {}).get("duty_factor")
+        duty = _lookup(m, ("fixed", speed, "gait", "duty_factor"))
         return sum(duty) / len(duty) if duty else None
     return get
 
@@ -59,9 +65,10 @@ def rows(reports: Sequence[dict]) -> list[tuple[str, Getter, str]]:
         out.append((f"duty factor (mean of 4) @ {s}", _mean_duty(s), ".2f"))
     for ch, unit in (("vx", "m/s"), ("vy", "m/s"), ("wz", "rad/s")):
         out.append((f"joystick {ch} MAE ({unit})", _path("joystick", ch, "mae"), ".3f"))
-    out.append(("joystick w_z gain, one gait cycle averaged", _path("joystick", "wz", "cycle", "gain"), ".2f"))
-    out.append(("joystick w_z MAE, one gait cycle averaged (rad/s)", _path("joystick", "wz", "cycle", "cycle_mae"), ".3f"))
-    out.append(("joystick w_z wobble std (rad/s)", _path("joystick", "wz", "cycle", "wobble_std"), ".3f"))
+    for label, key, fmt in (("gain, one gait cycle averaged", "gain", ".2f"),
+                            ("MAE, one gait cycle averaged (rad/s)", "cycle_mae", ".3f"),
+                            ("wobble std (rad/s)", "wobble_std", ".3f")):
+        out.append((f"joystick w_z {label}", _path("joystick", "wz", "cycle", key), fmt))
     for k in ROBUSTNESS:
         out.append((f"{k}: survival", _path("robustness", k, "survival_rate"), ".3f"))
         out.append((f"{k}: speed ratio", _path("robustness", k, "speed_ratio"), ".2f"))

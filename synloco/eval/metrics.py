@@ -415,6 +415,9 @@ def tracking_stats(velocity, command) -> dict[str, float]:
     }
 
 
+NO_CYCLE = {"gain": _NAN, "offset": _NAN, "cycle_mae": _NAN, "wobble_std": _NAN}  # cycle_tracking without a window
+
+
 def _window_mean(x: np.ndarray, window: int) -> np.ndarray:
     """(T - window + 1, N) means of ``window`` consecutive rows of a (T, N) array."""
     c = np.cumsum(np.concatenate([np.zeros((1, x.shape[1])), x], 0), 0)
@@ -438,12 +441,11 @@ def cycle_tracking(velocity, command, window: int, valid=None) -> dict[str, floa
     if window < 1:
         raise ValueError(f"window must be at least 1 step, got {window}")
     ok = np.ones(v.shape, bool) if valid is None else np.asarray(valid, bool)
-    nan = {"gain": _NAN, "offset": _NAN, "cycle_mae": _NAN, "wobble_std": _NAN}
     if v.shape[0] < window:
-        return nan
+        return dict(NO_CYCLE)
     full = _window_mean(ok.astype(np.float64), window) == 1.0
     if not full.any():
-        return nan
+        return dict(NO_CYCLE)
     va, ca = _window_mean(v, window)[full], _window_mean(c, window)[full]
     centre = window // 2
     wobble = v[centre:centre + full.shape[0]][full] - va

@@ -74,10 +74,9 @@ class TrackingAngVel(RewardTerm):
 
     def __init__(self, *, tracking_sigma: float = 0.25, tracking_ang_sigma: float | None = None):
         super().__init__(reads=[keys.COMMANDS, keys.BASE_ANG_VEL])
-        if tracking_ang_sigma is None:
-            self.sigma = check_number(self._owner(), "tracking_sigma", tracking_sigma, positive=True)
-        else:
-            self.sigma = check_number(self._owner(), "tracking_ang_sigma", tracking_ang_sigma, positive=True)
+        name, sigma = (("tracking_sigma", tracking_sigma) if tracking_ang_sigma is None
+                       else ("tracking_ang_sigma", tracking_ang_sigma))
+        self.sigma = check_number(self._owner(), name, sigma, positive=True)
 
     def compute(self, commands: Tensor, base_ang_vel: Tensor) -> Tensor:
         return F.tracking_ang_vel(commands, base_ang_vel, self.sigma)
