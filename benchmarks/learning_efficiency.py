@@ -21,7 +21,6 @@ Run nothing else on the machine meanwhile: two trainings on two cores slow each 
 from __future__ import annotations
 
 import argparse
-import gzip
 import json
 import math
 import os
@@ -29,6 +28,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
+
+from synloco.eval.curves import load_metrics, moving_average, series, steps_to_reach
 
 os.environ.setdefault("MUJOCO_GL", "disable")
 REPO = Path(__file__).resolve().parents[1]
@@ -92,43 +93,13 @@ def write_summary(table: dict, out: Path, tool: str, argv, replot: bool) -> None
     summary.write_text(json.dumps(table, indent=1))
 
 
-def load(path: Path) -> list[dict]:
-    """A metrics file written by :func:`run` (``.jsonl``, or gzip-compressed ``.jsonl.gz``)."""
-    text = gzip.decompress(path.read_bytes()).decode() if path.suffix == ".gz" else path.read_text()
-    return [json.loads(line) for line in text.splitlines() if line.strip()]
-
-
 def load_runs(out: Path) -> dict[tuple[str, int], list[dict]]:
     """Every ``<out>/metrics_<name>_s<seed>.jsonl[.gz]``, keyed ``(name, seed)``."""
     runs = {}
     for path in sorted(out.glob("metrics_*_s*.jsonl*")):
         name, seed = path.name[len("metrics_"):].split(".")[0].rsplit("_s", 1)
-        runs[(name, int(seed))] = load(path)
+        runs[(name, int(seed))] = load_metrics(path)
     return runs
-
-
-def series(history: list[dict], key: str) -> np.ndarray:
-    """``key`` per iteration (NaN where missing; ``train/lr_mean`` falls back to ``train/lr``)."""
-    fallback = "train/lr" if key == "train/lr_mean" else key
-    return np.array([np.nan if h.get(key, h.get(fallback)) is None else float(h.get(key, h.get(fallback)))
-                     for h in history])
-
-
-def moving_average(x: np.ndarray, window: int) -> np.ndarray:
-    """Trailing mean over ``window`` values (fewer at the start), NaNs skipped."""
-    out = np.full(len(x), np.nan)
-    for i in range(len(x)):
-        w = x[max(0, i - window + 1):i + 1]
-        if np.isfinite(w).any():
-            out[i] = np.nanmean(w)
-    return out
-
-
-def steps_to_reach(history: list[dict], threshold: float, window: int) -> float | None:
-    """Env steps at the first iteration whose moving-average linear-velocity error is under ``threshold``."""
-    err = moving_average(series(history, "train/lin_vel_error"), window)
-    hit = np.flatnonzero(err < threshold)
-    return float(history[hit[0]]["train/frames"]) if len(hit) else None
 
 
 def summarise(runs: dict[tuple[str, int], list[dict]], criteria, window: int) -> dict:

@@ -38,3 +38,45 @@ def test_the_ablation_sweep_runs_each_arm_on_its_seeds_with_the_same_recipe():
     assert seeds == {"synloco": [0, 1, 2], "ablation_no_cpg": [0, 1, 2], "ablation_no_bc": [0, 1],
                      "reward_no_air_time": [0], "reward_no_foot_position": [0]}
     assert [e for n, _, e in jobs if n == "ablation_no_cpg"] == [False] * 3
+
+
+REPORT = Path(__file__).resolve().parents[1] / "results" / "recipe" / "eval_fast" / "metrics.json"
+
+
+def _run(root: Path, name: str, errors: list[float], report: dict | None = None) -> Path:
+    """A run directory as training writes it: config.yaml, metrics.jsonl and, evaluated, eval_fast/metrics.json."""
+    root.mkdir()
+    (root / "config.yaml").write_text(f"name: {name}\n")
+    rows = [{"train/iteration": i + 1, "train/frames": 1_000_000 * (i + 1), "train/lin_vel_error": e}
+            for i, e in enumerate(errors)]
+    (root / "metrics.jsonl").write_text("\n".join(json.dumps(r) for r in rows))
+    if report is not None:
+        (root / "eval_fast").mkdir()
+        (root / "eval_fast" / "metrics.json").write_text(json.dumps(report))
+    return root
+
+
+def test_the_evaluation_table_gives_each_arms_mean_and_spread_and_its_steps_to_the_criterion(tmp_path):
+    real = json.loads(REPORT.read_text())
+    other = json.loads(REPORT.read_text())
+    other["fixed"]["0.25"]["trunk"]["velocity_mean"] = 0.3
+    vx = real["fixed"]["0.25"]["trunk"]["velocity_mean"]
+    runs = [_run(tmp_path / "a0", "synloco", [0.5, 0.3, 0.2, 0.1], real),  # 10-iteration means 0.5, 0.4, 0.333
+            _run(tmp_path / "a1", "synloco", [0.5, 0.5, 0.5, 0.5], other),
+            _run(tmp_path / "b0", "ablation_no_cpg", [0.3, 0.3, 0.3, 0.3])]  # not evaluated
+    summary = ablation(runs, tmp_path / "out", criterion=0.35)
+    assert summary["experiments"]["synloco"]["steps_to_criterion"] == [3e6, None]
+    assert summary["experiments"]["ablation_no_cpg"]["steps_to_criterion"] == [1e6]
+    assert set(summary["tables"]) == {"eval_fast"}  # no run has an eval_menagerie folder
+    lines = (tmp_path / "out" / "table_eval_fast.md").read_text().splitlines()
+    assert lines[0] == "| metric | synloco (2 seeds) |"
+    rows = {line.split(" | ")[0][2:]: line.split(" | ")[1].rstrip(" |") for line in lines[2:]}
+    assert rows["env steps (M) to lin-vel error < 0.35 m/s"] == "3.0 (1 of 2 not reached)"
+    assert rows["v_x (m/s) @ 0.25"] == f"{(vx + 0.3) / 2:.3f} ± {abs(vx - 0.3) / 2:.3f}"
+    wz = format(real["joystick"]["wz"]["mae"], ".3f")
+    assert rows["joystick wz MAE (rad/s)"] == f"{wz} ± 0.000"
+    rear = format(real["fixed"]["0.5"]["gait"]["clearance_rear_m"], ".3f")
+    assert rows["foot clearance, rear (m) @ 0.5"] == f"{rear} ± 0.000"
+    # cut at a budget of 2 M steps, the first seed no longer reaches it
+    assert ablation(runs, tmp_path / "cut", budget=2e6, criterion=0.35)["experiments"]["synloco"][
+        "steps_to_criterion"] == [None, None]

@@ -1,13 +1,20 @@
-"""Learning curves of several runs, grouped by experiment: the ablation plot and table.
+"""Learning curves and evaluations of several runs, grouped by experiment: the ablation plot and tables.
 
     python -m synloco.eval.ablation RUN_DIR [RUN_DIR ...] [--out outputs/ablation] [--budget FRAMES]
+        [--criterion 0.25] [--evals eval_fast eval_menagerie]
 
 Each ``RUN_DIR`` is a training run (its ``config.yaml`` names the experiment,
-its ``metrics.jsonl`` holds one row per iteration). Runs of one experiment are
+its ``metrics.jsonl`` or ``metrics.jsonl.gz`` holds one row per iteration). Runs of one experiment are
 seeds: curves show their mean and spread against environment steps, cut at a
 common budget (the smallest run's, or ``--budget``), so experiments compare at
 an equal number of environment steps (SYNLOCO's claim: the CPG prior and
 behaviour cloning make learning faster).
+
+The tables (``<out>/table_<eval>.md``, one per evaluation folder in ``--evals``): per experiment the
+env steps each seed needed to bring the training commands' linear-velocity error under ``--criterion``
+(a 10-iteration moving average), and every row of ``synloco.eval.compare`` over the seeds'
+``RUN_DIR/<eval>/metrics.json`` (``python -m synloco.evaluate ... out_dir=RUN_DIR/<eval>``), as the
+mean and the standard deviation over seeds. A run without that folder is left out of that table.
 """
 
 from __future__ import annotations
@@ -21,7 +28,11 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from synloco.eval import compare
+from synloco.eval.curves import load_metrics, steps_to_reach
 from synloco.eval.plots import plot_learning_panels
+
+EVALS = ("eval_fast", "eval_menagerie")  # one evaluation folder per contact preset
 
 CURVES = {  # metric key -> y label
     "reward/tracking_lin_vel": "tracking_lin_vel term (per step)",
@@ -31,16 +42,48 @@ CURVES = {  # metric key -> y label
 }
 
 
+def read_rows(run_dir: Path) -> tuple[str, list[dict]]:
+    """(experiment name, the run's metrics rows, one per iteration)."""
+    cfg = yaml.safe_load((run_dir / "config.yaml").read_text())
+    logs = [p for p in (run_dir / "metrics.jsonl", run_dir / "metrics.jsonl.gz") if p.is_file()]
+    if not logs:
+        raise FileNotFoundError(f"{run_dir} has no metrics.jsonl or metrics.jsonl.gz")
+    rows = load_metrics(logs[0])
+    if not rows:
+        raise ValueError(f"{logs[0]} has no rows")
+    return cfg["name"], last_row_per_iteration(rows, run_dir)
+
+
 def read_run(run_dir: Path) -> tuple[str, dict[str, np.ndarray]]:
     """(experiment name, {metric: values per iteration, 'train/frames': frames})."""
-    cfg = yaml.safe_load((run_dir / "config.yaml").read_text())
-    rows = [json.loads(line) for line in (run_dir / "metrics.jsonl").read_text().splitlines() if line]
-    if not rows:
-        raise ValueError(f"{run_dir}/metrics.jsonl has no rows")
-    rows = last_row_per_iteration(rows, run_dir)
+    name, rows = read_rows(run_dir)
     keys = {"train/frames", *CURVES}
-    series = {k: np.array([np.nan if r.get(k) is None else r[k] for r in rows], float) for k in keys}
-    return cfg["name"], series
+    return name, {k: np.array([np.nan if r.get(k) is None else r[k] for r in rows], float) for k in keys}
+
+
+def _cell(values: list[float], fmt: str) -> str:
+    if not values:
+        return "-"
+    mean = format(float(np.mean(values)), fmt)
+    return mean if len(values) == 1 else f"{mean} ± {format(float(np.std(values)), fmt)}"
+
+
+def evaluation_table(reports: dict[str, list[dict]], steps: dict[str, list[float | None]], criterion: float) -> str:
+    """Markdown, one column per experiment: the steps to ``criterion`` and every compare row, mean ± std."""
+    names = list(reports)
+    lines = ["| metric | " + " | ".join(f"{n} ({len(reports[n])} seeds)" for n in names) + " |",
+             "|---|" + "---|" * len(names)]
+    cells = []
+    for n in names:
+        got = [s / 1e6 for s in steps.get(n, []) if s is not None]
+        missed = len(steps.get(n, [])) - len(got)
+        cell = _cell(got, ".1f") if got else "not reached"
+        cells.append(cell + (f" ({missed} of {len(steps[n])} not reached)" if got and missed else ""))
+    lines.append(f"| env steps (M) to lin-vel error < {criterion:g} m/s | " + " | ".join(cells) + " |")
+    for label, get, fmt in compare.rows([m for ms in reports.values() for m in ms]):
+        row = [_cell([v for m in reports[n] if (v := get(m)) is not None], fmt) for n in names]
+        lines.append(f"| {label} | " + " | ".join(row) + " |")
+    return "\n".join(lines)
 
 
 def last_row_per_iteration(rows: list[dict], run_dir: Path) -> list[dict]:
@@ -66,15 +109,21 @@ def _fill(v: np.ndarray) -> np.ndarray:
     return out
 
 
-def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, window: int = 10) -> dict:
-    """Plot each metric against env steps per experiment; return final values (mean, std over seeds)."""
+def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, window: int = 10,
+             criterion: float = 0.25, evals: tuple[str, ...] = EVALS) -> dict:
+    """Plot each metric against env steps per experiment and write the evaluation tables; return
+    final values (mean, std over seeds) and each run's env steps to ``criterion`` within the budget."""
+    run_dirs = [Path(d) for d in run_dirs]
+    rows = {d: read_rows(d) for d in run_dirs}
     runs = defaultdict(list)
     for d in run_dirs:
-        name, series = read_run(Path(d))
-        runs[name].append(series)
+        runs[rows[d][0]].append(read_run(d)[1])
     budget = budget or min(s["train/frames"][-1] for group in runs.values() for s in group)
+    steps = defaultdict(list)
+    for name, history in rows.values():
+        steps[name].append(steps_to_reach([r for r in history if r["train/frames"] <= budget], criterion, window))
     grid = np.linspace(0, budget, 200)
-    summary, panels = {"budget_frames": float(budget), "experiments": {}}, {}
+    summary, panels = {"budget_frames": float(budget), "criterion": criterion, "experiments": {}, "tables": {}}, {}
     for key, label in CURVES.items():
         curves = {}
         for name, group in runs.items():
@@ -86,13 +135,21 @@ def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, windo
                 ys.append(np.interp(grid, s["train/frames"], y))
             curves[name] = (grid, np.array(ys))
             final = np.array([y[-1] for y in ys])
-            summary["experiments"].setdefault(name, {"seeds": len(group)})[key] = {
+            summary["experiments"].setdefault(name, {"seeds": len(group), "steps_to_criterion": steps[name]})[key] = {
                 "mean": float(final.mean()), "std": float(final.std())}
         panels[label] = curves
     path = plot_learning_panels(panels, out / "learning_curves.png",
                                 title=f"Learning curves at an equal budget of {budget / 1e6:.1f} M env steps")
     summary["plot"] = str(path)
-    out.mkdir(parents=True, exist_ok=True)
+    for folder in evals:
+        reports = defaultdict(list)
+        for d in run_dirs:
+            if (d / folder / "metrics.json").is_file():
+                reports[rows[d][0]].append(compare.load(d / folder))
+        if reports:
+            table = out / f"table_{folder}.md"
+            table.write_text(evaluation_table(dict(reports), steps, criterion) + "\n")
+            summary["tables"][folder] = str(table)
     (out / "ablation.json").write_text(json.dumps(summary, indent=2))
     return summary
 
@@ -102,8 +159,10 @@ def main() -> None:
     p.add_argument("runs", nargs="+", type=Path)
     p.add_argument("--out", type=Path, default=Path("outputs/ablation"), help="folder (default ignored by git)")
     p.add_argument("--budget", type=float, default=None, help="env steps to compare at")
+    p.add_argument("--criterion", type=float, default=0.25, help="lin-vel error [m/s] for the steps-to row")
+    p.add_argument("--evals", nargs="*", default=list(EVALS), help="evaluation folders in each run directory")
     args = p.parse_args()
-    summary = ablation(args.runs, args.out, args.budget)
+    summary = ablation(args.runs, args.out, args.budget, criterion=args.criterion, evals=tuple(args.evals))
     print(json.dumps(summary, indent=2))
 
 

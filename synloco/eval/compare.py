@@ -3,8 +3,8 @@
     python -m synloco.eval.compare A/metrics.json B/metrics.json [...] [--labels A B ...]
 
 Each argument is a ``metrics.json`` written by ``python -m synloco.evaluate`` (or its folder).
-Rows are the fixed-speed protocol (trunk velocity, roll, yaw drift, trot score, gait frequency,
-duty factor, stance slip, cost of transport) at each commanded speed, the joystick protocol's
+Rows are the fixed-speed protocol (trunk velocity, roll, pitch, yaw drift, trot score, gait
+frequency, duty factor, stance slip, front and rear foot clearance, cost of transport) at each commanded speed, the joystick protocol's
 mean absolute errors, and the robustness protocol's survival, speed ratio and heading change
 per condition. A value a report does not hold is shown as ``-``.
 """
@@ -52,10 +52,13 @@ def rows(reports: Sequence[dict]) -> list[tuple[str, Getter, str]]:
     per_speed = [
         ("v_x (m/s)", ("trunk", "velocity_mean"), ".3f"),
         ("roll std (deg)", ("trunk", "roll_std"), ".2f"),
+        ("pitch std (deg)", ("trunk", "pitch_std"), ".2f"),
         ("yaw drift (rad/s)", ("yaw_drift",), ".3f"),
         ("diagonal correlation", ("gait", "diagonal_correlation"), ".2f"),
         ("gait frequency (Hz)", ("gait", "frequency_hz"), ".2f"),
         ("stance slip (m)", ("gait", "stance_slip_mean_m"), ".3f"),
+        ("foot clearance, front (m)", ("gait", "clearance_front_m"), ".3f"),
+        ("foot clearance, rear (m)", ("gait", "clearance_rear_m"), ".3f"),
         ("cost of transport", ("cost_of_transport",), ".2f"),
     ]
     for label, keys, fmt in per_speed:
