@@ -271,3 +271,25 @@ def test_symmetric_planner_comes_from_the_config_and_needs_paired_centres():
     odd = GaitPlanner.from_config(CPGConfig(num_rbf=21)).network
     with pytest.raises(ValueError, match="planner.symmetric.*num_rbf=21"):
         odd.symmetrise()
+
+
+def test_the_planned_stance_feet_stand_on_the_floor_at_0_307_m():
+    """The planner of recipe=synloco's gait phase (symmetric, stance width 0.2535) puts its lowest feet on flat
+    ground with the trunk at 0.307 m, front and rear on average within 2 mm, the rear 1.4 cm deeper (a trunk
+    pitched about 2 deg nose up); the Go1's home pose stands 2 cm lower (results/recipe/stance_height/)."""
+    from pathlib import Path
+
+    from hydra import compose, initialize_config_dir
+
+    import synloco.train as T
+    from synloco.envs.go1_model import FOOT_RADIUS
+
+    with initialize_config_dir(config_dir=str(Path(__file__).resolve().parents[1] / "conf"), version_base=None):
+        cfg = compose("config", overrides=["recipe=synloco", "planner.stance_width=0.2535"])
+    lowest = kinematics.foot_positions(T.make_planner(cfg).network.cycle_joints())[..., 2].min(0).values
+    heights = FOOT_RADIUS - lowest  # the trunk height at which each foot's lowest point touches the floor
+    assert abs(heights.mean().item() - 0.307) < 2e-3
+    pitch = np.degrees(np.arctan((heights[2:].mean() - heights[:2].mean()).item() / (2 * kinematics.HIP_X)))
+    assert 1.5 < pitch < 2.5
+    home = kinematics.foot_positions(torch.tensor(kinematics.HOME_POSE)[None])[0, :, 2]
+    assert heights.min().item() - (FOOT_RADIUS - home.max().item()) > 0.01  # the home pose: 0.288 m

@@ -87,6 +87,10 @@ recipe:
 env:
   model:
     ground: tilted
+# reward.base_height_target stays the config's 0.27 m, where the planner's stance feet lie 3-4.4 cm under
+# the floor. At 0.307 m they stand on it: seed 0 then held its heading (drift 0.007-0.016 rad/s up to
+# 0.75 m/s, 18-22 deg after pushes) but rolled more at 0.75-1 m/s (std 2.6-3.7 deg) and fell more under
+# menagerie's contacts (20.7 % against 15.6 %): results/recipe/stance_height/.
 # the clone's left-right symmetric part (its dog swings the left thighs 6-10 % wider, and a policy on
 # the clone drifts clockwise when asked to walk straight; docs/paper_readings.md Sec. 3)
 planner:
