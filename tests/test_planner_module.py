@@ -276,7 +276,7 @@ def test_symmetric_planner_comes_from_the_config_and_needs_paired_centres():
 def test_the_planned_stance_feet_stand_on_the_floor_at_0_307_m():
     """The planner of recipe=synloco's gait phase (symmetric, stance width 0.2535) puts its lowest feet on flat
     ground with the trunk at 0.307 m, front and rear on average within 2 mm, the rear 1.4 cm deeper (a trunk
-    pitched about 2 deg nose up); the Go1's home pose stands 2 cm lower (results/recipe/stance_height/)."""
+    pitched about 2 deg nose down); the Go1's home pose stands 2 cm lower (results/recipe/stance_height/)."""
     from pathlib import Path
 
     from hydra import compose, initialize_config_dir

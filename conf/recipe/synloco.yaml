@@ -87,7 +87,7 @@ recipe:
 env:
   model:
     ground: tilted
-# reward.base_height_target stays the config's 0.27 m, where the planner's stance feet lie 3-4.4 cm under
+# reward.base_height_target stays the config's 0.27 m, where the planner's lowest feet lie 3-4.4 cm under
 # the floor. At 0.307 m they stand on it: seed 0 then held its heading (drift 0.007-0.016 rad/s up to
 # 0.75 m/s, 18-22 deg after pushes) but rolled more at 0.75-1 m/s (std 2.6-3.7 deg) and fell more under
 # menagerie's contacts (20.7 % against 15.6 %): results/recipe/stance_height/.
