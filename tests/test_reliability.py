@@ -241,8 +241,8 @@ def test_the_ablation_warns_about_repeated_iterations_and_uses_the_last(tiny_pol
     rows = [row, {**row, "train/iteration": 2, "train/frames": 128}, {**row, "train/iteration": 2, "train/frames": 129}]
     (tmp_path / "metrics.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
     with pytest.warns(UserWarning, match=r"logs iterations \[2\] more than once"):
-        _, series = read_run(tmp_path)
-    assert series["train/frames"].tolist() == [64, 129]
+        _, history = read_run(tmp_path)
+    assert [r["train/frames"] for r in history] == [64, 129]
 
 
 # ---- 7. every job of a sweep gets its own folder ------------------------------------------------------------

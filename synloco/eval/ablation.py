@@ -42,7 +42,7 @@ CURVES = {  # metric key -> y label
 }
 
 
-def read_rows(run_dir: Path) -> tuple[str, list[dict]]:
+def read_run(run_dir: Path) -> tuple[str, list[dict]]:
     """(experiment name, the run's metrics rows, one per iteration)."""
     cfg = yaml.safe_load((run_dir / "config.yaml").read_text())
     logs = [p for p in (run_dir / "metrics.jsonl", run_dir / "metrics.jsonl.gz") if p.is_file()]
@@ -54,11 +54,10 @@ def read_rows(run_dir: Path) -> tuple[str, list[dict]]:
     return cfg["name"], last_row_per_iteration(rows, run_dir)
 
 
-def read_run(run_dir: Path) -> tuple[str, dict[str, np.ndarray]]:
-    """(experiment name, {metric: values per iteration, 'train/frames': frames})."""
-    name, rows = read_rows(run_dir)
-    keys = {"train/frames", *CURVES}
-    return name, {k: np.array([np.nan if r.get(k) is None else r[k] for r in rows], float) for k in keys}
+def curve_series(rows: list[dict]) -> dict[str, np.ndarray]:
+    """{metric: values per iteration (NaN where missing)} for the plotted metrics and 'train/frames'."""
+    return {k: np.array([np.nan if r.get(k) is None else r[k] for r in rows], float)
+            for k in ("train/frames", *CURVES)}
 
 
 def _cell(values: list[float], fmt: str) -> str:
@@ -114,10 +113,10 @@ def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, windo
     """Plot each metric against env steps per experiment and write the evaluation tables; return
     final values (mean, std over seeds) and each run's env steps to ``criterion`` within the budget."""
     run_dirs = [Path(d) for d in run_dirs]
-    rows = {d: read_rows(d) for d in run_dirs}
+    rows = {d: read_run(d) for d in run_dirs}
     runs = defaultdict(list)
-    for d in run_dirs:
-        runs[rows[d][0]].append(read_run(d)[1])
+    for name, history in rows.values():
+        runs[name].append(curve_series(history))
     budget = budget or min(s["train/frames"][-1] for group in runs.values() for s in group)
     steps = defaultdict(list)
     for name, history in rows.values():
