@@ -4,9 +4,9 @@
 
 Each argument is a ``metrics.json`` written by ``python -m synloco.evaluate`` (or its folder).
 Rows are the fixed-speed protocol (trunk velocity, roll, pitch, yaw drift, trot score, gait
-frequency, duty factor, stance slip, front and rear foot clearance, cost of transport) at each commanded speed, the joystick protocol's
-mean absolute errors, and the robustness protocol's survival, speed ratio and heading change
-per condition. A value a report does not hold is shown as ``-``.
+frequency, duty factor, stance slip, front and rear foot clearance, cost of transport) at each
+commanded speed, the joystick protocol's mean absolute errors and its yaw split over one gait
+cycle, and the robustness protocol's survival, speed ratio and heading change per condition. A value a report does not hold is shown as ``-``.
 """
 
 from __future__ import annotations

@@ -147,6 +147,12 @@ def contacts_from_heights(foot_heights, threshold: float = 0.03) -> np.ndarray:
     return heights < threshold
 
 
+def _window_sum(x: np.ndarray, window: int) -> np.ndarray:
+    """(T - window + 1, N) sums of ``window`` consecutive rows of a (T, N) array, in its dtype."""
+    c = np.concatenate((np.zeros((1, x.shape[1]), x.dtype), np.cumsum(x, axis=0)))
+    return c[window:] - c[:-window]
+
+
 def debounce_contacts(contacts, dt: float, min_phase_s: float = MIN_PHASE_S) -> np.ndarray:
     """Contacts (T, 4) bool with stance or swing runs of at most ``min_phase_s`` [s] removed.
 
@@ -160,9 +166,7 @@ def debounce_contacts(contacts, dt: float, min_phase_s: float = MIN_PHASE_S) -> 
     if m <= 0:
         return arr.copy()
     padded = np.pad(arr.astype(np.int64), ((m, m), (0, 0)), mode="edge")
-    csum = np.concatenate((np.zeros((1, 4), np.int64), np.cumsum(padded, axis=0)))
-    window_sum = csum[2 * m + 1 :] - csum[: -2 * m - 1]
-    return window_sum > m
+    return _window_sum(padded, 2 * m + 1) > m
 
 
 def gait_frequency(contacts, dt: float, min_phase_s: float = MIN_PHASE_S) -> float:
@@ -420,8 +424,7 @@ NO_CYCLE = {"gain": _NAN, "offset": _NAN, "cycle_mae": _NAN, "wobble_std": _NAN}
 
 def _window_mean(x: np.ndarray, window: int) -> np.ndarray:
     """(T - window + 1, N) means of ``window`` consecutive rows of a (T, N) array."""
-    c = np.cumsum(np.concatenate([np.zeros((1, x.shape[1])), x], 0), 0)
-    return (c[window:] - c[:-window]) / window
+    return _window_sum(x, window) / window
 
 
 def cycle_tracking(velocity, command, window: int, valid=None) -> dict[str, float]:
