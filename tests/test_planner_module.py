@@ -209,13 +209,23 @@ def test_stance_width_moves_the_feet_out_and_keeps_their_path():
         torch.testing.assert_close(hips, net.cycle_mean()[0::3], atol=0.01, rtol=0)
 
 
-def test_stance_width_and_hip_mean_together_are_refused():
-    from synloco.config import validate
-    from hydra import compose, initialize_config_dir
+def _compose(*overrides: str):
+    """The training config with ``overrides``, composed by Hydra from the repository's conf/."""
     from pathlib import Path
 
+    from hydra import compose, initialize_config_dir
+
+    from synloco.config import register_configs
+
+    register_configs()
     with initialize_config_dir(config_dir=str(Path(__file__).resolve().parents[1] / "conf"), version_base=None):
-        cfg = compose("config", overrides=["planner.hip_mean=0.0", "planner.stance_width=0.2535"])
+        return compose("config", overrides=list(overrides))
+
+
+def test_stance_width_and_hip_mean_together_are_refused():
+    from synloco.config import validate
+
+    cfg = _compose("planner.hip_mean=0.0", "planner.stance_width=0.2535")
     with pytest.raises(ValueError, match="planner.hip_mean=0.0 and planner.stance_width=0.2535"):
         validate(cfg)
 
@@ -277,15 +287,10 @@ def test_the_planned_stance_feet_stand_on_the_floor_at_0_307_m():
     """The planner of recipe=synloco's gait phase (symmetric, stance width 0.2535) puts its lowest feet on flat
     ground with the trunk at 0.307 m, front and rear on average within 2 mm, the rear 1.4 cm deeper (a trunk
     pitched about 2 deg nose down); the Go1's home pose stands 2 cm lower (results/recipe/stance_height/)."""
-    from pathlib import Path
-
-    from hydra import compose, initialize_config_dir
-
     import synloco.train as T
     from synloco.envs.go1_model import FOOT_RADIUS
 
-    with initialize_config_dir(config_dir=str(Path(__file__).resolve().parents[1] / "conf"), version_base=None):
-        cfg = compose("config", overrides=["recipe=synloco", "planner.stance_width=0.2535"])
+    cfg = _compose("recipe=synloco", "planner.stance_width=0.2535")
     lowest = kinematics.foot_positions(T.make_planner(cfg).network.cycle_joints())[..., 2].min(0).values
     heights = FOOT_RADIUS - lowest  # the trunk height at which each foot's lowest point touches the floor
     assert abs(heights.mean().item() - 0.307) < 2e-3
@@ -293,3 +298,21 @@ def test_the_planned_stance_feet_stand_on_the_floor_at_0_307_m():
     assert 1.5 < pitch < 2.5
     home = kinematics.foot_positions(torch.tensor(kinematics.HOME_POSE)[None])[0, :, 2]
     assert heights.min().item() - (FOOT_RADIUS - home.max().item()) > 0.01  # the home pose: 0.288 m
+
+
+def test_the_planned_stance_dips_3_to_4_cm_under_the_floor_of_the_0_27_m_trunk():
+    """recipe=synloco's gait-phase planner: where a foot sweeps back (its stance), its median height lies
+    0.3-1.1 cm under a foot on flat ground below the 0.27 m trunk (reward.base_height_target), the front's 5 mm,
+    the rear's 1 cm; its lowest points lie 2.5-4.5 cm under it (the foot-position term's ``foot_position_floor``)."""
+    import synloco.train as T
+    from synloco.envs.go1_model import FOOT_RADIUS
+
+    cfg = _compose("recipe=synloco", "planner.stance_width=0.2535")
+    feet = kinematics.foot_positions(T.make_planner(cfg).network.cycle_joints())  # (200, 4, 3)
+    floor = -(cfg.reward.base_height_target - FOOT_RADIUS)
+    assert floor == pytest.approx(-0.247)
+    back = (feet[:, :, 0].roll(-1, 0) - feet[:, :, 0].roll(1, 0)) < 0  # the foot sweeps back: its stance
+    for leg in range(4):
+        stance_z = feet[back[:, leg], leg, 2]
+        assert 0.003 < floor - stance_z.median().item() < 0.011
+        assert 0.025 < floor - stance_z.min().item() < 0.045

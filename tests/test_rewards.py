@@ -195,6 +195,32 @@ def test_foot_position_twist_stride_by_hand():
         R.FootPosition(foot_position_stride_speed=1.0, foot_position_stride="turn")
 
 
+def test_foot_position_floor_raises_the_targets_under_the_floor_to_it():
+    """A foot standing on the floor under a target 4 cm deeper scores 1 with the floor, exp(-0.04^2/sigma) without."""
+    floor = -0.247
+    feet = [[0.2, -0.13, floor], [0.2, 0.13, floor], [-0.2, -0.13, floor], [-0.2, 0.13, -0.20]]
+    desired = [[0.2, -0.13, floor - 0.04], [0.2, 0.13, floor], [-0.2, -0.13, floor - 0.01], [-0.2, 0.13, -0.20]]
+    td = data(foot_pos_b=feet, foot_pos_des_b=desired)
+    assert term_value(R.FootPosition(foot_position_sigma=0.002, foot_position_floor=floor), td) == pytest.approx(4.0)
+    assert term_value(R.FootPosition(foot_position_sigma=0.002), td) == pytest.approx(
+        2.0 + math.exp(-0.04**2 / 0.002) + math.exp(-0.01**2 / 0.002))
+    # a target above the floor is kept: the swinging foot 5 cm under its target scores exp(-0.05^2/sigma)
+    swinging = [list(p) for p in feet]
+    swinging[3][2] = -0.25
+    td = data(foot_pos_b=swinging, foot_pos_des_b=desired)
+    assert term_value(R.FootPosition(foot_position_sigma=0.002, foot_position_floor=floor), td) == pytest.approx(
+        3.0 + math.exp(-0.05**2 / 0.002))
+    # the stride is scaled first, the floor then: heights are all it moves
+    hip_x = [0.1881, 0.1881, -0.1881, -0.1881]
+    ahead = [[hx + 0.1, 0.0, floor - 0.03] for hx in hip_x]
+    halfway = [[hx + 0.05, 0.0, floor] for hx in hip_x]
+    term = R.FootPosition(foot_position_stride_speed=1.0, foot_position_floor=floor)
+    assert term_value(term, data(foot_pos_b=halfway, foot_pos_des_b=ahead, commands=(0.5, 0.0, 0.0))) == pytest.approx(
+        4.0, abs=1e-5)
+    with pytest.raises(ValueError, match="foot_position_floor.*negative; got 0.247"):
+        R.FootPosition(foot_position_floor=0.247)
+
+
 def test_foot_position_width_sets_the_lateral_targets():
     narrow = [[0.2, -0.09, -0.27], [0.2, 0.08, -0.27], [-0.2, -0.05, -0.27], [-0.2, 0.07, -0.27]]  # planner-like
     wide = [[0.2, -0.125, -0.27], [0.2, 0.125, -0.27], [-0.2, -0.125, -0.27], [-0.2, 0.125, -0.27]]

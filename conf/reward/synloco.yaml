@@ -49,6 +49,10 @@ foot_position_stride: forward
 # from the midline); a width here [m] sets every foot target's lateral position to +-width/2
 # (0.253: the Go1's hips at zero). null = the planner's.
 foot_position_width: null
+# Extension (not in the paper): the lowest foot-target height in the body frame [m]; the planner's
+# stance dips below it are raised to it. -0.247 = a Go1 foot (radius 0.023 m) on flat ground under a level
+# trunk at 0.27 m (base_height_target), where the clone's stance dips lie 3-4.4 cm deeper. null = the planner's.
+foot_position_floor: null
 # Extension (not in the paper): the weight in [0, 1] of the lateral part of the foot-position distance.
 # 1 = the paper's isotropic distance; 0 = a foot may step sideways (to catch a push) at no cost.
 foot_position_lateral_scale: 1.0

@@ -167,6 +167,17 @@ def twist_stride(foot_pos_des: Tensor, commands: Tensor, centre_x: Tensor, strid
     return torch.stack([centre_x + s * u_x / stride_speed, y + s * u_y / stride_speed, foot_pos_des[..., 2]], dim=-1)
 
 
+def floor_feet(foot_pos_des: Tensor, floor_z: float) -> Tensor:
+    """The desired feet with every height below ``floor_z`` raised to it.
+
+    ``foot_pos_des`` (*B, F, 3) [m] in the body frame, ``floor_z`` [m] (negative): the
+    height of a foot centre standing on flat ground under a level trunk. Targets
+    under it cannot be reached there; forward and lateral positions are kept.
+    """
+    z = torch.clamp_min(foot_pos_des[..., 2], floor_z)
+    return torch.stack([foot_pos_des[..., 0], foot_pos_des[..., 1], z], dim=-1)
+
+
 def set_stance_width(foot_pos_des: Tensor, side: Tensor, width: float) -> Tensor:
     """The desired feet with their lateral position set to ``side * width / 2``.
 

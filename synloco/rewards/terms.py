@@ -344,6 +344,16 @@ class FootPosition(RewardTerm):
     isotropic distance, by default) weighs the lateral part of the squared
     distance, so at 0 only the forward and vertical path is tracked.
 
+    The clone's stance feet are not level: on the Go1 (stance width 0.2535 m,
+    symmetrised) a planted front foot runs at a median 0.252 m below the trunk
+    and dips to 0.277 m at the end of its stance, and a rear one starts its
+    stance at 0.291 m and rises to 0.220 m (the dog's push-off). Under a level
+    trunk at 0.27 m a foot centre on flat ground is 0.247 m below it, so the
+    dips lie 3-4.4 cm under the floor, where no foot can follow them.
+    ``foot_position_floor`` (an extension, off by default) raises every target
+    height below it to it (:func:`synloco.rewards.functional.floor_feet`):
+    -0.247 is a Go1 foot (radius 0.023 m) on the floor under the 0.27 m trunk.
+
     Args:
         foot_position_sigma: denominator [m^2], 0.02 in the paper.
         foot_position_stride_speed: the planner's stance-foot speed [m/s]
@@ -354,6 +364,8 @@ class FootPosition(RewardTerm):
             error (1: the paper's).
         foot_position_stride: with a stride speed, ``"forward"`` (v*_x) or
             ``"twist"`` (each foot's velocity under v*_x, v*_y, w*_z).
+        foot_position_floor: the lowest target foot-centre height in the body
+            frame [m], or None for the planner's heights.
     """
 
     name = "foot_position"
@@ -361,7 +373,7 @@ class FootPosition(RewardTerm):
     def __init__(
         self, *, foot_position_sigma: float = 0.02, foot_position_stride_speed: float | None = None,
         foot_position_width: float | None = None, foot_position_lateral_scale: float = 1.0,
-        foot_position_stride: str = "forward",
+        foot_position_stride: str = "forward", foot_position_floor: float | None = None,
     ):
         reads = [keys.FOOT_POS_B, keys.FOOT_POS_DES_B]
         if foot_position_stride_speed is not None:
@@ -389,6 +401,14 @@ class FootPosition(RewardTerm):
             raise ValueError(
                 f"{self._owner()}: foot_position_lateral_scale must be in [0, 1], got {foot_position_lateral_scale!r}"
             )
+        self.floor = (
+            None
+            if foot_position_floor is None
+            else check_number(self._owner(), "foot_position_floor", foot_position_floor)
+        )
+        if self.floor is not None and self.floor >= 0.0:
+            raise ValueError(f"{self._owner()}: foot_position_floor is a height below the trunk [m], "
+                             f"negative; got {foot_position_floor!r}")
         strides = {"forward": F.scale_stride, "twist": F.twist_stride}
         if foot_position_stride not in strides:
             raise ValueError(f"{self._owner()}: foot_position_stride={foot_position_stride!r}; valid choices: "
@@ -407,4 +427,6 @@ class FootPosition(RewardTerm):
                 raise ValueError("foot_position: commands are required when foot_position_stride_speed is set")
             centre = self._hip_x.to(foot_pos_des_b)  # no copy when dtype and device already match
             foot_pos_des_b = self._scale_stride(foot_pos_des_b, commands, centre, self.stride_speed)
+        if self.floor is not None:
+            foot_pos_des_b = F.floor_feet(foot_pos_des_b, self.floor)
         return F.foot_position(foot_pos_b, foot_pos_des_b, self.sigma, self.lateral_scale)
