@@ -2,8 +2,9 @@
 # From random actor weights, in one run at the default batch (algo=ppo_paper): the commands a user drives
 # with, then, once the policy follows v*_x, the exploration noise narrows in two steps, the gait readings
 # and pushes at every gait phase come in, the velocity reward sharpens and a share of the episodes walk on
-# slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/ has
-# what seed 0 reached with it, and paper_commands/ with its flat-ground version on the paper's commands.
+# slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/stance_floor/
+# has what seed 0 reached with it, results/recipe/ the same without reward.foot_position_floor, and
+# paper_commands/ its flat-ground version on the paper's commands.
 #   python -m synloco.train recipe=synloco
 # Why each value (docs/paper_readings.md Sec. 4-6):
 # - The triggers read the v_x command slope (train/vx_command_slope: 0 standing, 1 following v*_x), which
@@ -91,6 +92,13 @@ env:
 # the floor. At 0.307 m they stand on it: seed 0 then held its heading (drift 0.007-0.016 rad/s up to
 # 0.75 m/s, 18-22 deg after pushes) but rolled more at 0.75-1 m/s (std 2.6-3.7 deg) and fell more under
 # menagerie's contacts (20.7 % against 15.6 %): results/recipe/stance_height/.
+# The clone's stance dips 2.5-4.5 cm under a foot on the floor below the 0.27 m trunk (a front foot at the
+# end of its stance, a rear one at its start); its targets there are raised to the floor. Seed 0 against
+# the same recipe without it: roll std 0.9-1.8 against 1.5-2.3 deg up to 0.75 m/s, straight-ahead drift
+# 0.02-0.05 against 0.05-0.20 rad/s, joystick w_z error 0.295-0.324 against 0.345-0.354 rad/s
+# (results/recipe/stance_floor/).
+reward:
+  foot_position_floor: -0.247
 # the clone's left-right symmetric part (its dog swings the left thighs 6-10 % wider, and a policy on
 # the clone drifts clockwise when asked to walk straight; docs/paper_readings.md Sec. 3)
 planner:
