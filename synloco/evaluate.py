@@ -495,7 +495,8 @@ def _foot_plots(ctx: Context, r: Rollout, v: float, is_gait_speed: bool) -> list
     foot_b, des_b, c = rb.foot_b[:n, 0], rb.foot_des_b[:n, 0], rb.contact[:n, 0]
     paths = [P.plot_foot_trajectories_xz(
         foot_b, ctx.out / f"foot_xz_{v:g}.png", foot_pos_des_b=des_b, contacts=c,
-        title=f"Foot trajectories, body frame, {v:g} m/s (black: planner baseline)")]
+        title=f"Foot trajectories, body frame, {v:g} m/s (black: planner baseline)",
+        floor_z=ctx.pol.cfg.reward.get("foot_position_floor"))]  # .get: checkpoints saved before the key
     if is_gait_speed:
         paths.insert(0, P.plot_contact_pattern(c, r.dt, ctx.out / f"contact_pattern_{v:g}.png",
                                                title=f"Gait pattern at {v:g} m/s"))

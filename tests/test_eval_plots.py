@@ -49,6 +49,7 @@ def test_every_plot_writes_a_png(rollout, tmp_path):
         plots.plot_velocity_tracking(t, command, velocities, tmp_path / "tracking.png"),
         plots.plot_foot_trajectories_xz(actual, tmp_path / "xz.png", foot_pos_des_b=desired, contacts=contacts),
         plots.plot_foot_trajectories_xz(actual, tmp_path / "xz_plain.png"),
+        plots.plot_foot_trajectories_xz(actual, tmp_path / "xz_floor.png", foot_pos_des_b=desired, floor_z=-0.247),
         plots.plot_foot_path_3d(actual[:, 3], tmp_path / "sub" / "rl_3d.png", foot_pos_des=desired[:, 3]),
         plots.plot_learning_curves(curves, tmp_path / "curves.png", ylabel="mean tracking reward"),
         plots.plot_learning_panels({"tracking": curves, "episode length": curves, "slope": curves},
@@ -59,6 +60,11 @@ def test_every_plot_writes_a_png(rollout, tmp_path):
 
 
 def test_plots_reject_bad_shapes(tmp_path):
+    with pytest.raises(ValueError, match="floor_z needs foot_pos_des_b.*got 0.247"):
+        plots.plot_foot_trajectories_xz(np.zeros((10, 4, 3)), tmp_path / "x.png", foot_pos_des_b=np.zeros((10, 4, 3)),
+                                        floor_z=0.247)
+    with pytest.raises(ValueError, match="floor_z needs foot_pos_des_b"):
+        plots.plot_foot_trajectories_xz(np.zeros((10, 4, 3)), tmp_path / "x.png", floor_z=-0.247)
     with pytest.raises(ValueError, match="contacts"):
         plots.plot_contact_pattern(np.ones((10, 3), bool), DT, tmp_path / "x.png")
     with pytest.raises(ValueError, match="velocities"):

@@ -86,14 +86,19 @@ def plot_foot_trajectories_xz(
     foot_pos_des_b=None,
     contacts=None,
     title: str = "Foot trajectories in the trunk frame",
+    floor_z: float | None = None,
 ) -> Path:
     """XZ foot paths per leg in the body frame: actual vs planner baseline (SYNLOCO Sec. V, Fig. "foot trajectories").
 
     ``foot_pos_b`` and ``foot_pos_des_b`` are (T, 4, 3) [m] (the env's
     ``foot_pos_b`` and ``foot_pos_des_b``). With ``contacts`` (T, 4) bool, a
     dashed line marks each foot's mean clearance above its stance level
-    (:func:`synloco.eval.metrics.foot_clearance`).
+    (:func:`synloco.eval.metrics.foot_clearance`). With ``floor_z`` [m] (the
+    foot-position term's ``reward.foot_position_floor``), a dotted line draws the
+    term's target: the planner baseline with every height below ``floor_z`` raised to it.
     """
+    if floor_z is not None and (foot_pos_des_b is None or not floor_z < 0.0):
+        raise ValueError(f"floor_z needs foot_pos_des_b and a height below the trunk (negative) [m]; got {floor_z!r}")
     actual = _check("foot_pos_b", np.asarray(foot_pos_b, dtype=np.float64), (None, 4, 3))
     desired = None
     if foot_pos_des_b is not None:
@@ -108,6 +113,9 @@ def plot_foot_trajectories_xz(
     for i, (leg, ax) in enumerate(zip(LEG_NAMES, axes.flat)):
         if desired is not None:
             ax.plot(desired[:, i, 0] * 100, desired[:, i, 2] * 100, "k-", lw=1, label="planner baseline")
+        if floor_z is not None:
+            target_z = np.maximum(desired[:, i, 2], floor_z)
+            ax.plot(desired[:, i, 0] * 100, target_z * 100, "k:", lw=1.5, label="target on the floor")
         ax.plot(actual[:, i, 0] * 100, actual[:, i, 2] * 100, f"C{i}-", lw=1, alpha=0.8, label="actual")
         if clearance is not None and np.isfinite(clearance[i]):
             level = (stance_z[i] + clearance[i]) * 100
