@@ -373,6 +373,8 @@ def robot_gait(r: Rollout, i: int) -> dict[str, Any] | None:
     step = M.step_length(r.foot_w[:n, i], c)
     slip = M.stance_slip(r.foot_w[:n, i], c)
     front, rear = M.front_rear_mean(clearance)
+    swing_contact = M.planned_swing_contact(c, r.foot_des_b[:n, i])
+    swing_front, swing_rear = M.front_rear_mean(swing_contact)
     return {
         "frequency_hz": rel.frequency_hz, "gait": M.classify_gait(rel),
         "duty_factor": M.duty_factor(c).tolist(),
@@ -380,6 +382,8 @@ def robot_gait(r: Rollout, i: int) -> dict[str, Any] | None:
         "diagonal_agreement": rel.diagonal_agreement, "adjacent_agreement": rel.adjacent_agreement,
         "clearance_m": clearance.tolist(), "clearance_front_m": front, "clearance_rear_m": rear,
         "step_length_m": step.tolist(), "stance_slip_m": slip.tolist(),
+        "planned_swing_contact": swing_contact.tolist(), "planned_swing_contact_front": swing_front,
+        "planned_swing_contact_rear": swing_rear,
     }
 
 

@@ -117,6 +117,33 @@ def test_clearance_accepts_positions_and_ignores_cut_swings():
     assert np.isnan(m.foot_clearance(z, np.ones_like(contacts))).all()
 
 
+def test_planned_swing_contact_counts_the_ground_steps_where_the_plan_moves_forward():
+    """A planned foot path that moves back for 6 samples and forward for 4 (per 10-sample cycle): a foot lifted
+    exactly in the forward part scores 0; one that stays down scores 1; one lifted one sample late, 1 in 4
+    (4 of the 15 forward samples the central difference sees in 40)."""
+    t = np.arange(40)
+    cycle = t % 10
+    x = np.where(cycle < 6, -0.02 * cycle, -0.12 + 0.03 * (cycle - 5))  # back for samples 0-5, forward 6-9
+    x = np.stack([x] * 4, axis=-1)
+    forward = np.zeros((40, 4), bool)
+    forward[1:-1] = x[2:] > x[:-2]
+    contacts = ~forward
+    contacts[:, 1] = True  # FL drags through its swing
+    late = np.roll(forward[:, 2], 1)  # RR lifts a sample late, and stays up a sample into its stance
+    contacts[:, 2] = ~late
+    share = m.planned_swing_contact(contacts, x)
+    inner = forward[1:-1, 2]
+    expected_rr = (~late[1:-1])[inner].mean()
+    np.testing.assert_allclose(share, [0.0, 1.0, expected_rr, 0.0])
+    assert expected_rr == pytest.approx(4 / 15)  # down at the first of 4 forward samples; the last sample is left out
+    positions = np.zeros((40, 4, 3))
+    positions[..., 0] = x
+    np.testing.assert_allclose(m.planned_swing_contact(contacts, positions), share)
+    assert np.isnan(m.planned_swing_contact(contacts, np.full((40, 4), np.nan))).all()  # no planner
+    with pytest.raises(ValueError, match="foot_des_x must have the contacts' shape"):
+        m.planned_swing_contact(contacts, x[:, :3])
+
+
 def test_step_length_of_known_stride():
     speed, freq = 0.6, 1.5  # m/s, Hz: stride = speed / freq = 0.4 m
     contacts = gait(TROT, freq=freq, duty=0.6)

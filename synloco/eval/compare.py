@@ -4,7 +4,8 @@
 
 Each argument is a ``metrics.json`` written by ``python -m synloco.evaluate`` (or its folder).
 Rows are the fixed-speed protocol (trunk velocity, roll, pitch, yaw drift, trot score, gait
-frequency, duty factor, stance slip, front and rear foot clearance, cost of transport) at each
+frequency, duty factor, stance slip, front and rear foot clearance, the share of the planned swing
+the front and rear feet spend on the ground, cost of transport) at each
 commanded speed, the joystick protocol's mean absolute errors and its yaw split over one gait
 cycle, and the robustness protocol's survival, speed ratio and heading change per condition. A value a report does not hold is shown as ``-``.
 """
@@ -59,6 +60,8 @@ def rows(reports: Sequence[dict]) -> list[tuple[str, Getter, str]]:
         ("stance slip (m)", ("gait", "stance_slip_mean_m"), ".3f"),
         ("foot clearance, front (m)", ("gait", "clearance_front_m"), ".3f"),
         ("foot clearance, rear (m)", ("gait", "clearance_rear_m"), ".3f"),
+        ("on the ground in planned swing, front", ("gait", "planned_swing_contact_front"), ".2f"),
+        ("on the ground in planned swing, rear", ("gait", "planned_swing_contact_rear"), ".2f"),
         ("cost of transport", ("cost_of_transport",), ".2f"),
     ]
     for label, keys, fmt in per_speed:

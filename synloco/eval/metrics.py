@@ -348,6 +348,30 @@ def foot_clearance(foot_z, contacts) -> np.ndarray:
     return out
 
 
+def planned_swing_contact(contacts, foot_des_x) -> np.ndarray:
+    """Share of each foot's planned swing spent on the ground, (4,) in [0, 1]; ``nan`` without a plan.
+
+    ``contacts`` (T, 4) bool, ``foot_des_x`` (T, 4) the planner baseline's forward foot
+    positions in the body frame [m] (or (T, 4, 3) positions whose x is used). A planned
+    foot swings where it moves forward relative to the trunk (central difference; the
+    two end samples are left out). 0: the foot is off the ground whenever its plan swings.
+    """
+    arr = _contacts(contacts)
+    x = np.asarray(foot_des_x, dtype=np.float64)
+    x = x[..., 0] if x.ndim == 3 else x
+    if x.shape != arr.shape:
+        raise ValueError(f"foot_des_x must have the contacts' shape {arr.shape} (or that plus 3), got {x.shape}")
+    out = np.full(4, _NAN)
+    if len(x) < 3 or not np.isfinite(x).all():
+        return out
+    swing = x[2:] > x[:-2]
+    on_ground = arr[1:-1]
+    for leg in range(4):
+        if swing[:, leg].any():
+            out[leg] = float(on_ground[swing[:, leg], leg].mean())
+    return out
+
+
 def front_rear_mean(per_foot) -> tuple[float, float]:
     """(front, rear) means of a per-foot (4,) value: FR and FL, RR and RL, ignoring nan."""
     v = np.asarray(per_foot, dtype=np.float64)
