@@ -316,3 +316,18 @@ def test_the_planned_stance_dips_3_to_4_cm_under_the_floor_of_the_0_27_m_trunk()
         stance_z = feet[back[:, leg], leg, 2]
         assert 0.003 < floor - stance_z.median().item() < 0.011
         assert 0.025 < floor - stance_z.min().item() < 0.045
+
+
+def test_the_swing_contact_heights_flag_a_third_of_the_front_cycle_and_half_of_the_rear():
+    """recipe=synloco's gait-phase planner: its mid heights (CPGNetwork.swing_heights) put a front foot's plan above
+    the threshold for 33 % of the cycle and a rear foot's for 47 %, 30 % of the rear's backward sweep included."""
+    import synloco.train as T
+
+    net = T.make_planner(_compose("recipe=synloco", "planner.stance_width=0.2535")).network
+    feet = kinematics.foot_positions(net.cycle_joints())  # (200, 4, 3)
+    above = feet[..., 2] > torch.tensor(net.swing_heights())
+    back = (feet[:, :, 0].roll(-1, 0) - feet[:, :, 0].roll(1, 0)) < 0
+    share = above.float().mean(0)
+    torch.testing.assert_close(share, torch.tensor([0.33, 0.33, 0.47, 0.47]), atol=0.011, rtol=0)
+    rear_push_off = torch.stack([above[back[:, leg], leg].float().mean() for leg in (2, 3)])
+    torch.testing.assert_close(rear_push_off, torch.tensor([0.30, 0.30]), atol=0.011, rtol=0)

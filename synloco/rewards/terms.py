@@ -232,6 +232,10 @@ class SwingContact(RewardTerm):
     Sec. 5), which neither the air-time nor the foot-position term prevents.
     It is gated like the air-time term (``air_time_min_command``): the planner
     steps whatever the command, and a robot told to stand is not charged.
+    The threshold is a height, not the plan's direction: on ``recipe=synloco``'s
+    planner it flags 33 % of the cycle for a front foot and 47 % for a rear one,
+    whose plan rises above it during the last 30 % of its backward sweep (the
+    dog's push-off) and stays under it for 36 % of its forward swing.
 
     Args:
         swing_z: the four feet's swing thresholds, body frame [m] (FR, FL, RR,
