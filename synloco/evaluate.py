@@ -10,7 +10,8 @@ unless a protocol says otherwise:
 - ``fixed``: forward commands 0.25, 0.5, 0.75, 1.0 m/s (v_y = w_z = 0) for
   ``fixed`` s, the first ``discard`` s dropped: trunk states (the paper's
   table), gait (frequency, diagonal/adjacent relations, duty factor, class),
-  feet (clearance, step length, stance slip, XZ and 3D trajectories);
+  feet (clearance, step length, stance slip, share of the planned swing on the ground, XZ and 3D
+  trajectories);
 - ``robustness``: 11 kg payload at 0.8 m/s, 10 deg uphill and downhill, soft
   ground, a foot-friction sweep (randomisation off so the friction holds),
   pushes, and the ``menagerie`` contact preset (sim-to-sim): survival rate,
