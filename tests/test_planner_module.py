@@ -283,15 +283,29 @@ def test_symmetric_planner_comes_from_the_config_and_needs_paired_centres():
         odd.symmetrise()
 
 
-def test_the_planned_stance_feet_stand_on_the_floor_at_0_307_m():
+@pytest.fixture(scope="module")
+def gait_planner():
+    """recipe=synloco's gait-phase planner (symmetric, stance width 0.2535) and its feet over one cycle,
+    (200, 4, 3) body frame [m]."""
+    import synloco.train as T
+
+    cfg = _compose("recipe=synloco", "planner.stance_width=0.2535")
+    net = T.make_planner(cfg).network
+    return cfg, net, kinematics.foot_positions(net.cycle_joints())
+
+
+def _sweeps_back(feet: torch.Tensor) -> torch.Tensor:
+    """(phases, 4) bool: the planned foot moves back relative to the trunk (its stance), central difference."""
+    return (feet[:, :, 0].roll(-1, 0) - feet[:, :, 0].roll(1, 0)) < 0
+
+
+def test_the_planned_stance_feet_stand_on_the_floor_at_0_307_m(gait_planner):
     """The planner of recipe=synloco's gait phase (symmetric, stance width 0.2535) puts its lowest feet on flat
     ground with the trunk at 0.307 m, front and rear on average within 2 mm, the rear 1.4 cm deeper (a trunk
     pitched about 2 deg nose down); the Go1's home pose stands 2 cm lower (results/recipe/stance_height/)."""
-    import synloco.train as T
     from synloco.envs.go1_model import FOOT_RADIUS
 
-    cfg = _compose("recipe=synloco", "planner.stance_width=0.2535")
-    lowest = kinematics.foot_positions(T.make_planner(cfg).network.cycle_joints())[..., 2].min(0).values
+    lowest = gait_planner[2][..., 2].min(0).values
     heights = FOOT_RADIUS - lowest  # the trunk height at which each foot's lowest point touches the floor
     assert abs(heights.mean().item() - 0.307) < 2e-3
     pitch = np.degrees(np.arctan((heights[2:].mean() - heights[:2].mean()).item() / (2 * kinematics.HIP_X)))
@@ -300,33 +314,28 @@ def test_the_planned_stance_feet_stand_on_the_floor_at_0_307_m():
     assert heights.min().item() - (FOOT_RADIUS - home.max().item()) > 0.01  # the home pose: 0.288 m
 
 
-def test_the_planned_stance_dips_3_to_4_cm_under_the_floor_of_the_0_27_m_trunk():
+def test_the_planned_stance_dips_3_to_4_cm_under_the_floor_of_the_0_27_m_trunk(gait_planner):
     """recipe=synloco's gait-phase planner: where a foot sweeps back (its stance), its median height lies
     0.3-1.1 cm under a foot on flat ground below the 0.27 m trunk (reward.base_height_target), the front's 5 mm,
     the rear's 1 cm; its lowest points lie 2.5-4.5 cm under it (the foot-position term's ``foot_position_floor``)."""
-    import synloco.train as T
     from synloco.envs.go1_model import FOOT_RADIUS
 
-    cfg = _compose("recipe=synloco", "planner.stance_width=0.2535")
-    feet = kinematics.foot_positions(T.make_planner(cfg).network.cycle_joints())  # (200, 4, 3)
+    cfg, _, feet = gait_planner
     floor = -(cfg.reward.base_height_target - FOOT_RADIUS)
     assert floor == pytest.approx(-0.247)
-    back = (feet[:, :, 0].roll(-1, 0) - feet[:, :, 0].roll(1, 0)) < 0  # the foot sweeps back: its stance
+    back = _sweeps_back(feet)
     for leg in range(4):
         stance_z = feet[back[:, leg], leg, 2]
         assert 0.003 < floor - stance_z.median().item() < 0.011
         assert 0.025 < floor - stance_z.min().item() < 0.045
 
 
-def test_the_swing_contact_heights_flag_a_third_of_the_front_cycle_and_half_of_the_rear():
+def test_the_swing_contact_heights_flag_a_third_of_the_front_cycle_and_half_of_the_rear(gait_planner):
     """recipe=synloco's gait-phase planner: its mid heights (CPGNetwork.swing_heights) put a front foot's plan above
     the threshold for 33 % of the cycle and a rear foot's for 47 %, 30 % of the rear's backward sweep included."""
-    import synloco.train as T
-
-    net = T.make_planner(_compose("recipe=synloco", "planner.stance_width=0.2535")).network
-    feet = kinematics.foot_positions(net.cycle_joints())  # (200, 4, 3)
+    _, net, feet = gait_planner
     above = feet[..., 2] > torch.tensor(net.swing_heights())
-    back = (feet[:, :, 0].roll(-1, 0) - feet[:, :, 0].roll(1, 0)) < 0
+    back = _sweeps_back(feet)
     share = above.float().mean(0)
     torch.testing.assert_close(share, torch.tensor([0.33, 0.33, 0.47, 0.47]), atol=0.011, rtol=0)
     rear_push_off = torch.stack([above[back[:, leg], leg].float().mean() for leg in (2, 3)])
