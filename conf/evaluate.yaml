@@ -12,7 +12,7 @@ protocols: [ramp, fixed, robustness, joystick]
 num_robots: 8           # per fixed command, per robustness scenario, joystick
 repeats: 5              # ramp repeats, one robot each (the paper: five)
 seed: 0
-contact: null           # fast | menagerie for every run; null: as trained
+contact: null           # fast | menagerie for every run, that preset's own physics; null: as trained (with env.model.impratio)
 quick: false            # true: quick_durations (tests, smoke runs)
 durations:              # [s]
   settle: 1.0           # zero command after the spawn, not recorded

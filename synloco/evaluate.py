@@ -118,7 +118,7 @@ class EvalConfig:
     num_robots: int = 8  # robots per fixed command and per robustness scenario
     repeats: int = 5  # ramp repeats (one robot each)
     seed: int = 0
-    contact: Optional[str] = None  # contact preset for every run; None: as trained
+    contact: Optional[str] = None  # contact preset for every run (its own impratio); None: as trained
     quick: bool = False  # use quick_durations (tests, smoke runs)
     durations: Durations = field(default_factory=Durations)
     quick_durations: Durations = field(default_factory=lambda: Durations(
@@ -258,11 +258,17 @@ def _with_nthread(pol, nthread: int):
 
 def make_protocol_env(pol, cfg, num_envs: int, model: dict | None = None, task: dict | None = None):
     """The eval env: ``cfg.task``, ``task``, then :data:`PROTOCOL_TASK` over the training task;
-    ``cfg.contact`` then ``model`` over the training scene."""
+    ``cfg.contact`` then ``model`` over the training scene.
+
+    A contact preset named here is that preset's physics: a training run's ``env.model.impratio`` is dropped
+    with it unless ``model`` sets one too.
+    """
     from synloco.policy_io import make_eval_env
 
     model_over = {} if cfg.contact is None else {"contact": cfg.contact}
     model_over.update(_plain(model) or {})
+    if "contact" in model_over:
+        model_over.setdefault("impratio", None)
     task_over = {**(_plain(cfg.task) or {}), **(_plain(task) or {}), **PROTOCOL_TASK}
     return make_eval_env(pol, num_envs, model=model_over, task=task_over, seed=int(cfg.seed))
 
@@ -737,6 +743,19 @@ def default_out_dir(path: Path) -> Path:
     return Path("outputs") / "eval" / name
 
 
+def _impratio(pol, cfg) -> float | None:
+    """The impratio over the contact preset's that the evaluation runs with: the training run's
+    ``env.model.impratio`` when it evaluates as trained (``contact`` null), else none."""
+    if cfg.contact is not None:
+        return None
+    value = pol.cfg.env.model.get("impratio")
+    return None if value is None else float(value)
+
+
+def _impratio_note(impratio: float | None) -> str:
+    return "" if impratio is None else f" with impratio {impratio:g} (the training run's)"
+
+
 # what evaluate() writes into its folder (with the PNGs of PLOT_PATTERNS)
 REPORT_FILES = ("report.md", "metrics.json", "eval_config.yaml", "trunk_states.md", "trunk_states.csv")
 PLOT_PATTERNS = ("velocity_tracking.png", "foot_xz_*.png", "contact_pattern_*.png", "foot_path_3d_*.png",
@@ -794,12 +813,13 @@ def evaluate(cfg: DictConfig | EvalConfig) -> dict:
     metrics: dict[str, Any] = {
         "checkpoint": str(pol.path), "experiment": str(pol.cfg.name), "iteration": pol.iteration,
         "frames": pol.frames, "planner": pol.planner is not None, "num_robots": int(cfg.num_robots),
-        "contact": cfg.contact or str(pol.cfg.env.model.contact), "quick": bool(cfg.quick),
+        "contact": cfg.contact or str(pol.cfg.env.model.contact), "impratio": _impratio(pol, cfg),
+        "quick": bool(cfg.quick),
         "durations_s": dataclasses.asdict(d), "seed": int(cfg.seed)}
     setup = Section("Setup", (
         f"Checkpoint `{pol.path}` (experiment `{pol.cfg.name}`, iteration {pol.iteration}, {pol.frames} frames, "
         f"planner {'on' if pol.planner is not None else 'off (no-CPG ablation)'}). Contact preset "
-        f"`{metrics['contact']}`; deterministic actions; flat ground under the training randomisation without "
+        f"`{metrics['contact']}`{_impratio_note(metrics['impratio'])}; deterministic actions; flat ground under the training randomisation without "
         f"pushes unless noted; {d.settle:g} s of settling at zero command before each run."
         + (" **Quick mode: durations too short for meaningful numbers.**" if cfg.quick else "")))
     ctx.sections.append(setup)

@@ -102,6 +102,24 @@ def test_scenario_overrides_reach_the_simulator(checkpoint):
     np.testing.assert_allclose(up.base_env.task.heading(), 0.0, atol=1e-9)
 
 
+def test_a_named_contact_preset_drops_the_training_runs_impratio(checkpoint):
+    import dataclasses
+
+    pol = load_policy(checkpoint)
+    cfg = pol.cfg.copy()
+    cfg.env.model.impratio = 100.0
+    pol = dataclasses.replace(pol, cfg=cfg)
+    as_trained = E.make_protocol_env(pol, eval_cfg(), 1).base_env
+    assert as_trained.mj_model.opt.impratio == 100.0 and E._impratio(pol, eval_cfg()) == 100.0
+    fast = E.make_protocol_env(pol, eval_cfg("contact=fast"), 1).base_env
+    assert fast.mj_model.opt.impratio == 1.0 and E._impratio(pol, eval_cfg("contact=fast")) is None
+    scenario = E.robustness_scenarios(eval_cfg())["menagerie_contact"]
+    menagerie = E.make_protocol_env(pol, eval_cfg(), 1, model=scenario.model).base_env
+    assert menagerie.model_cfg.contact == "menagerie" and menagerie.model_cfg.impratio is None
+    kept = E.make_protocol_env(pol, eval_cfg("contact=fast"), 1, model={"impratio": 30.0}).base_env
+    assert kept.mj_model.opt.impratio == 30.0
+
+
 def test_rollout_records_truth_and_stops_counting_after_a_fall(checkpoint):
     pol = load_policy(checkpoint)
     cfg = eval_cfg()
