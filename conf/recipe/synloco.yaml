@@ -2,9 +2,9 @@
 # From random actor weights, in one run at the default batch (algo=ppo_paper): the commands a user drives
 # with, then, once the policy follows v*_x, the exploration noise narrows in two steps, the gait readings
 # and pushes at every gait phase come in, the velocity reward sharpens and a share of the episodes walk on
-# slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/stance_floor/
-# has what seed 0 reached with it, results/recipe/ the same without reward.foot_position_floor, and
-# paper_commands/ its flat-ground version on the paper's commands.
+# slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/yaw_weight/
+# has what seed 0 reached with it, stance_floor/ the same with the paper's yaw weight, results/recipe/ also
+# without reward.foot_position_floor, and paper_commands/ its flat-ground version on the paper's commands.
 #   python -m synloco.train recipe=synloco
 # Why each value (docs/paper_readings.md Sec. 4-6):
 # - The triggers read the v_x command slope (train/vx_command_slope: 0 standing, 1 following v*_x), which
@@ -71,6 +71,9 @@ recipe:
         reward.terms.swing_contact: -1.0
         env.task.push_interval_s: 5.0  # 1.8 m/s, jitter 1 s
         algo.lr_min: 3.0e-4
+        # the yaw term at the linear one's weight (the paper's 0.5 halves it): seed 0's joystick w_z error
+        # 0.295-0.324 -> 0.128-0.164 rad/s, turning gain 0.65 -> 0.84-0.88 (results/recipe/yaw_weight/)
+        reward.terms.tracking_ang_vel: 1.0
     # the gait phase sets the slope back (seed 0: 0.72 -> 0.58, back at 0.70 60 iterations later)
     - name: sharp_tracking
       when: {metric: train/vx_command_slope, above: 0.65, for_iterations: 20}
