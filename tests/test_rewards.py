@@ -281,6 +281,68 @@ def test_swing_contact_counts_the_feet_down_in_their_planned_swing():
         R.SwingContact()
 
 
+def test_feet_clearance_by_hand():
+    """|h - 0.08| sqrt(|v_xy|): a planted foot is free, a foot swept 2 cm over the floor at 0.25 m/s pays
+    0.06 x 0.5; only the world-horizontal part of its velocity counts."""
+    heights = torch.tensor([[0.02, 0.0, 0.08, 0.03]])
+    speeds = torch.tensor([[0.25, 0.0, 4.0, 1.0]])
+    torch.testing.assert_close(F.feet_clearance(heights, speeds, 0.08), torch.tensor([[0.06 * 0.5 + 0.05 * 1.0]]))
+    # a trunk pitched 90 deg nose down: the body x axis points at the ground, so a body-x velocity is vertical
+    down = torch.tensor([[1.0, 0.0, 0.0]])  # gravity along body +x
+    vel = torch.tensor([[[2.0, 0.0, 0.0], [0.0, 3.0, 4.0]]])
+    torch.testing.assert_close(F.horizontal_speed(vel, down), torch.tensor([[0.0, 5.0]]))
+    # level trunk at 0.27 m: a foot centre 0.247 m below it stands on the floor (sole height 0)
+    feet = torch.tensor([[[0.19, -0.13, -0.247], [0.19, 0.13, -0.147]]])
+    level = torch.tensor([[0.0, 0.0, -1.0]])
+    torch.testing.assert_close(F.foot_heights(feet, level, torch.tensor([[0.27]]), 0.023),
+                               torch.tensor([[0.0, 0.1]]))
+    # a foot at p on a trunk turning at w moves at v + w x p in the world
+    w = torch.tensor([[0.0, 0.0, 1.0]])
+    moving = F.foot_world_velocity(feet, torch.zeros(1, 2, 3), torch.tensor([[0.5, 0.0, 0.0]]), w)
+    torch.testing.assert_close(moving, torch.tensor([[[0.5 + 0.13, 0.19, 0.0], [0.5 - 0.13, 0.19, 0.0]]]))
+    with pytest.raises(ValueError, match="clearance_height"):
+        R.FeetClearance(clearance_height=0.0)
+
+
+def test_feet_clearance_reads_the_feet_mujoco_simulates():
+    """The term's foot heights and world-horizontal speeds, from the env's keys, against MuJoCo's own site
+    positions and velocities (mj_objectVelocity) of a Go1 walking on random actions."""
+    import mujoco
+    import numpy as np
+
+    from synloco.envs.batched import Go1Env
+    from synloco.envs.go1_model import FOOT_RADIUS
+    from synloco.envs.task import TaskConfig
+    from synloco.modules.kinematics import foot_velocities
+
+    env = Go1Env(num_envs=3, task=TaskConfig(randomize=False), seed=3)
+    td = env.reset()
+    gen = torch.Generator().manual_seed(0)
+    for _ in range(25):
+        td = env.step(td.set("action", 0.5 * torch.randn(3, 12, generator=gen)))["next"]
+    data = mujoco.MjData(env.mj_model)
+    heights, speeds = [], []
+    for i in range(3):
+        data.qpos[:], data.qvel[:] = env.backend.qpos[i], env.backend.qvel[i]
+        mujoco.mj_forward(env.mj_model, data)
+        v6 = np.zeros(6)
+        row_speed = []
+        for site in env.task.foot_sites:
+            mujoco.mj_objectVelocity(env.mj_model, data, mujoco.mjtObj.mjOBJ_SITE, site, v6, 0)
+            row_speed.append(np.linalg.norm(v6[3:5]))  # world frame: (angular, linear)
+        heights.append(data.site_xpos[env.task.foot_sites, 2] - FOOT_RADIUS)
+        speeds.append(row_speed)
+    relative = foot_velocities(td[keys.JOINT_POS].double(), td[keys.JOINT_VEL].double()).float()
+    vel = F.foot_world_velocity(td[keys.FOOT_POS_B], relative, td[keys.BASE_LIN_VEL], td[keys.BASE_ANG_VEL])
+    got_speed = F.horizontal_speed(vel, td[keys.PROJECTED_GRAVITY])
+    got_height = F.foot_heights(td[keys.FOOT_POS_B], td[keys.PROJECTED_GRAVITY], td[keys.BASE_HEIGHT], FOOT_RADIUS)
+    assert float(torch.tensor(np.array(speeds)).max()) > 0.1  # the feet move
+    torch.testing.assert_close(got_speed, torch.tensor(np.array(speeds), dtype=torch.float32), atol=1e-3, rtol=1e-3)
+    torch.testing.assert_close(got_height, torch.tensor(np.array(heights), dtype=torch.float32), atol=1e-5, rtol=0)
+    expected = F.feet_clearance(got_height, got_speed, 0.08)
+    torch.testing.assert_close(R.FeetClearance()(td)[keys.REWARD_TERMS, "feet_clearance"], expected)
+
+
 def test_swing_heights_of_the_planner_split_each_foot_path_in_half():
     """make_env's default thresholds: each foot's mid height, and the clone's feet spend part of the cycle above it."""
     import numpy as np

@@ -60,3 +60,7 @@ foot_position_lateral_scale: 1.0
 # +reward.terms.swing_contact=-1.0, or a recipe phase): the feet's body-frame heights [m] (FR, FL, RR, RL) above which the
 # planner's foot is in swing. null = each foot's mid height over the planner's cycle (make_env).
 swing_z: null
+# Extension (not in the paper; its term feet_clearance is off unless added, e.g.
+# +reward.terms.feet_clearance=-1.0, or a recipe phase): the sole height [m] a foot moving over the ground
+# is charged its distance from, times the root of its speed (synloco.rewards.FeetClearance).
+clearance_height: 0.08

@@ -28,13 +28,13 @@ import mujoco
 import numpy as np
 
 from synloco.keys import JOINT_NAMES, LEG_NAMES
+from synloco.modules.kinematics import FOOT_RADIUS
 
 # ---- published Go1 geometry (m) and inertials (kg, kg m^2) ---------------
 HIP_OFFSET = (0.1881, 0.04675, 0.0)  # trunk -> hip joint, signs per leg
 THIGH_OFFSET = 0.08  # hip -> thigh joint, lateral (+ left, - right)
 THIGH_LENGTH = 0.213  # thigh -> calf joint
 CALF_LENGTH = 0.213  # calf joint -> foot centre
-FOOT_RADIUS = 0.023
 
 TRUNK_INERTIAL = dict(
     pos=(0.0223, 0.002, -0.0005), quat=(-0.00342088, 0.705204, 0.000106698, 0.708996),

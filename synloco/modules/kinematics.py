@@ -22,6 +22,7 @@ HIP_Y = 0.04675  # trunk -> hip joint, lateral [m]
 THIGH_Y = 0.08  # hip -> thigh joint, lateral [m]
 THIGH_LENGTH = 0.213  # thigh joint -> calf joint [m]
 CALF_LENGTH = 0.213  # calf joint -> foot centre [m]
+FOOT_RADIUS = 0.023  # the foot sphere [m]: its centre stands this high on flat ground
 LEG_SIGN_X = (1.0, 1.0, -1.0, -1.0)  # front +, rear -
 LEG_SIGN_Y = (-1.0, 1.0, -1.0, 1.0)  # right -, left +
 

@@ -167,6 +167,50 @@ def twist_stride(foot_pos_des: Tensor, commands: Tensor, centre_x: Tensor, strid
     return torch.stack([centre_x + s * u_x / stride_speed, y + s * u_y / stride_speed, foot_pos_des[..., 2]], dim=-1)
 
 
+def foot_world_velocity(
+    foot_pos_b: Tensor, foot_vel_rel_b: Tensor, base_lin_vel: Tensor, base_ang_vel: Tensor
+) -> Tensor:
+    """Each foot's velocity in the world, expressed in the body frame, (*B, F, 3) [m/s].
+
+    v + w x p + dp/dt: the trunk's velocity ``base_lin_vel`` (*B, 3) and yaw/roll/pitch rate
+    ``base_ang_vel`` (*B, 3), both in the body frame, the foot's position ``foot_pos_b``
+    (*B, F, 3) [m] and its velocity relative to the trunk ``foot_vel_rel_b`` (*B, F, 3)
+    (J(q) qdot, :func:`synloco.modules.kinematics.foot_velocities`). A planted foot that does
+    not slip has 0.
+    """
+    w = base_ang_vel[..., None, :].expand_as(foot_pos_b)
+    return base_lin_vel[..., None, :] + torch.linalg.cross(w, foot_pos_b, dim=-1) + foot_vel_rel_b
+
+
+def foot_heights(foot_pos_b: Tensor, projected_gravity: Tensor, base_height: Tensor, foot_radius: float) -> Tensor:
+    """Each foot sole's height above the ground under the trunk, (*B, F) [m]: 0 on flat ground.
+
+    The trunk's height ``base_height`` (*B, 1) plus the foot centre's world-vertical offset from
+    the trunk, -g . p (``projected_gravity`` (*B, 3) is the unit gravity in the body frame),
+    less ``foot_radius``. On a slope the ground under a foot lies higher or lower than under
+    the trunk by the slope times their horizontal distance (3.4 cm at 10 deg and 0.19 m).
+    """
+    down = -torch.sum(projected_gravity[..., None, :] * foot_pos_b, dim=-1)
+    return base_height + down - foot_radius
+
+
+def horizontal_speed(vel_b: Tensor, projected_gravity: Tensor) -> Tensor:
+    """The norm of the world-horizontal part of body-frame vectors ``vel_b`` (*B, F, 3), (*B, F)."""
+    g = projected_gravity[..., None, :]
+    horizontal = vel_b - torch.sum(vel_b * g, dim=-1, keepdim=True) * g
+    return torch.linalg.vector_norm(horizontal, dim=-1)
+
+
+def feet_clearance(heights: Tensor, speeds: Tensor, target: float) -> Tensor:
+    """sum over f of |h_f - target| sqrt(|v_xy,f|): a foot that moves over the ground away from the
+    swing height ``target`` [m]; ``heights`` and world-horizontal ``speeds`` (*B, F) [m], [m/s].
+
+    A planted foot (speed 0) costs nothing wherever it is; a foot dragged or slid at the
+    floor pays the full target height times the root of its speed.
+    """
+    return torch.sum(torch.abs(heights - target) * torch.sqrt(speeds), dim=-1, keepdim=True)
+
+
 def floor_feet(foot_pos_des: Tensor, floor_z: float) -> Tensor:
     """The desired feet with every height below ``floor_z`` raised to it.
 

@@ -33,7 +33,7 @@ import torch
 from torch import Tensor
 
 from synloco import keys
-from synloco.modules.kinematics import LEG_SIGN_Y, hip_positions
+from synloco.modules.kinematics import FOOT_RADIUS, LEG_SIGN_Y, foot_velocities, hip_positions
 from synloco.rewards import functional as F
 from synloco.rewards.base import RewardTerm, check_number
 from synloco.rewards.registry import register_term
@@ -263,6 +263,39 @@ class SwingContact(RewardTerm):
 
     def compute(self, foot_contact: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None) -> Tensor:
         return F.swing_contact(foot_contact, foot_pos_des_b, self.swing_z, commands, self.min_command)
+
+
+@register_term
+class FeetClearance(RewardTerm):
+    """Feet moving over the ground away from a swing height: an extension, not in the paper's table.
+
+    Sum over feet of |h_f - clearance_height| sqrt(|v_xy,f|), with h_f the sole's height above
+    the ground (:func:`synloco.rewards.functional.foot_heights`) and v_xy,f the foot's
+    world-horizontal velocity (:func:`synloco.rewards.functional.foot_world_velocity`, from the
+    trunk's velocity and the legs' J(q) qdot). A planted foot costs nothing; a foot that swings
+    low or slides on the ground pays. MuJoCo Playground's Go1 joystick task weighs a term of this
+    form. Use a negative weight (``+reward.terms.feet_clearance=-1.0``, or a recipe phase). It
+    reads the trunk's true velocity, as the tracking terms do.
+
+    Args:
+        clearance_height: the sole's swing height [m] (the Go1's foot sphere, 0.023 m, under the
+            foot centre).
+    """
+
+    name = "feet_clearance"
+
+    def __init__(self, *, clearance_height: float = 0.08):
+        super().__init__(reads=[keys.FOOT_POS_B, keys.JOINT_POS, keys.JOINT_VEL, keys.BASE_LIN_VEL,
+                                keys.BASE_ANG_VEL, keys.PROJECTED_GRAVITY, keys.BASE_HEIGHT])
+        self.height = check_number(self._owner(), "clearance_height", clearance_height, positive=True)
+
+    def compute(self, foot_pos_b: Tensor, joint_pos: Tensor, joint_vel: Tensor, base_lin_vel: Tensor,
+                base_ang_vel: Tensor, projected_gravity: Tensor, base_height: Tensor) -> Tensor:
+        q, qd = joint_pos.double(), joint_vel.double()  # the central difference of J qdot in float64
+        relative = foot_velocities(q, qd).to(foot_pos_b.dtype)
+        vel = F.foot_world_velocity(foot_pos_b, relative, base_lin_vel, base_ang_vel)
+        heights = F.foot_heights(foot_pos_b, projected_gravity, base_height, FOOT_RADIUS)
+        return F.feet_clearance(heights, F.horizontal_speed(vel, projected_gravity), self.height)
 
 
 @register_term
