@@ -340,3 +340,22 @@ def test_the_swing_contact_heights_flag_a_third_of_the_front_cycle_and_half_of_t
     torch.testing.assert_close(share, torch.tensor([0.33, 0.33, 0.47, 0.47]), atol=0.011, rtol=0)
     rear_push_off = torch.stack([above[back[:, leg], leg].float().mean() for leg in (2, 3)])
     torch.testing.assert_close(rear_push_off, torch.tensor([0.30, 0.30]), atol=0.011, rtol=0)
+
+
+def test_the_floored_feet_move_forward_on_the_floor_next_to_their_stance(gait_planner):
+    """recipe=synloco's gait-phase planner, its targets floored at -0.247 m (reward.foot_position_floor): a rear
+    foot's plan moves forward for half the cycle and a front one's for 40 %, but the clone's paths are arcs lowest
+    under the body centre: the first 26 % of a front foot's forward sweep and the last 36 % of a rear one's lie
+    under the floor. The floored target moves forward on the floor there, 5 cm after a front foot's stance and 8 cm
+    before a rear one's."""
+    cfg, _, feet = gait_planner
+    floor = cfg.reward.foot_position_floor
+    assert floor == pytest.approx(-0.247)
+    forward = ~_sweeps_back(feet)
+    on_floor = feet[..., 2] <= floor
+    torch.testing.assert_close(forward.float().mean(0), torch.tensor([0.40, 0.40, 0.50, 0.50]), atol=0.011, rtol=0)
+    share = torch.stack([on_floor[forward[:, leg], leg].float().mean() for leg in range(4)])
+    torch.testing.assert_close(share, torch.tensor([0.26, 0.26, 0.36, 0.36]), atol=0.011, rtol=0)
+    reach = [feet[forward[:, leg] & on_floor[:, leg], leg, 0] for leg in range(4)]
+    torch.testing.assert_close(torch.stack([x.max() - x.min() for x in reach]), torch.tensor([0.05, 0.05, 0.082, 0.082]),
+                               atol=0.005, rtol=0)
