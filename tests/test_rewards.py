@@ -320,17 +320,17 @@ def test_feet_clearance_reads_the_feet_mujoco_simulates():
     gen = torch.Generator().manual_seed(0)
     for _ in range(25):
         td = env.step(td.set("action", 0.5 * torch.randn(3, 12, generator=gen)))["next"]
-    data = mujoco.MjData(env.mj_model)
+    sim = mujoco.MjData(env.mj_model)
     heights, speeds = [], []
     for i in range(3):
-        data.qpos[:], data.qvel[:] = env.backend.qpos[i], env.backend.qvel[i]
-        mujoco.mj_forward(env.mj_model, data)
+        sim.qpos[:], sim.qvel[:] = env.backend.qpos[i], env.backend.qvel[i]
+        mujoco.mj_forward(env.mj_model, sim)
         v6 = np.zeros(6)
         row_speed = []
         for site in env.task.foot_sites:
-            mujoco.mj_objectVelocity(env.mj_model, data, mujoco.mjtObj.mjOBJ_SITE, site, v6, 0)
+            mujoco.mj_objectVelocity(env.mj_model, sim, mujoco.mjtObj.mjOBJ_SITE, site, v6, 0)
             row_speed.append(np.linalg.norm(v6[3:5]))  # world frame: (angular, linear)
-        heights.append(data.site_xpos[env.task.foot_sites, 2] - FOOT_RADIUS)
+        heights.append(sim.site_xpos[env.task.foot_sites, 2] - FOOT_RADIUS)
         speeds.append(row_speed)
     relative = foot_velocities(td[keys.JOINT_POS].double(), td[keys.JOINT_VEL].double()).float()
     vel = F.foot_world_velocity(td[keys.FOOT_POS_B], relative, td[keys.BASE_LIN_VEL], td[keys.BASE_ANG_VEL])
