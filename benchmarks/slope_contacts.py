@@ -4,12 +4,14 @@ For each variant, in one process:
 
   (a) creep: one robot in its default pose on a 10 deg slope (PD holding the home targets),
       its downhill speed over 2 s after 6 s of settling [m/s] (0: the feet hold);
-  (b) throughput: raw ``mujoco.batch`` stepping of N robots trotting open loop on flat
+  (b) standing height: the same pose on the flat floor, the trunk's height (the feet's normal compliance);
+  (c) throughput: raw ``mujoco.batch`` stepping of N robots trotting open loop on flat
       ground (``env_throughput.trot_targets``), env-steps/s, the median of alternating
       repeats, and its ratio to the ``fast`` preset measured in the same process.
 
-Variants: the two contact presets, ``fast`` with ``impratio`` raised, ``fast`` with no-slip
-iterations, and the ``tilted`` ground (the floor on a mocap body) under ``fast``.
+Variants: the two contact presets, ``fast`` with ``impratio`` raised (on its own pyramidal cone, and on
+Menagerie's elliptic one with ``fast``'s 3-D foot contacts), ``fast`` with no-slip iterations, and the
+``tilted`` ground (the floor on a mocap body) under ``fast``.
 
     MUJOCO_GL=disable python benchmarks/slope_contacts.py            # N = 256, 2 threads
     MUJOCO_GL=disable python benchmarks/slope_contacts.py --quick    # N = 64, 1 repeat
@@ -40,10 +42,15 @@ def _noslip(iterations):
     return edit
 
 
+def _elliptic(spec):
+    spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+
+
 VARIANTS = {  # name: (ModelConfig fields, an edit of the compiled scene's spec or None)
     "fast": ({}, None),
     "menagerie": ({"contact": "menagerie"}, None),
     "fast, impratio 100": ({"impratio": 100.0}, None),
+    "fast, impratio 100, elliptic cone": ({"impratio": 100.0}, _elliptic),
     "fast, 2 no-slip iterations": ({}, _noslip(2)),
     "fast, tilted ground": ({"ground": "tilted"}, None),
 }
@@ -76,6 +83,22 @@ def creep_speed(name: str, slope_deg: float = 10.0) -> float:
     return float(-(data.qpos[0] - x0) / (2.0 * np.cos(np.radians(slope_deg))))  # along the slope, downhill
 
 
+def stand_height(name: str) -> float:
+    """Trunk height [m] of a robot holding its default pose on the flat floor, the mean over 2-12 s: the
+    feet's normal compliance (the pyramidal cone's impratio stiffens it, the elliptic cone's does not)."""
+    model = compile_variant(name, **({} if VARIANTS[name][0].get("ground") == "tilted" else {"ground": "flat"}))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, 0)
+    data.ctrl[:] = DEFAULT_JOINT_POS
+    steps = int(round(1.0 / model.opt.timestep))
+    heights = []
+    for k in range(12 * steps):
+        mujoco.mj_step(model, data)
+        if k >= 2 * steps:
+            heights.append(data.qpos[2])
+    return float(np.mean(heights))
+
+
 def throughput(model: mujoco.MjModel, n: int, nthread: int, steps: int) -> float:
     """Env-steps/s of ``n`` robots trotting open loop (4 physics steps per env step)."""
     batch = mujoco.batch.Batch(model, nsim=n, nthread=nthread)
@@ -106,11 +129,14 @@ def main(argv=None) -> dict:
     fast = float(np.median(rates["fast"]))
     out = {}
     print(f"N = {args.num_envs}, {args.threads} threads, {args.repeats} repeats of {args.steps} env steps")
-    print(f"{'variant':30s} {'creep on 10 deg (m/s)':>22s} {'env-steps/s':>12s} {'/ fast':>7s}")
+    print(f"{'variant':34s} {'creep on 10 deg (m/s)':>22s} {'standing height (m)':>20s} {'env-steps/s':>12s} "
+          f"{'/ fast':>7s}")
     for name in VARIANTS:
         rate = float(np.median(rates[name]))
-        out[name] = {"creep_m_s": creep_speed(name), "steps_per_s": rate, "ratio_to_fast": rate / fast}
-        print(f"{name:30s} {out[name]['creep_m_s']:22.4f} {rate:12.0f} {rate / fast:7.2f}")
+        out[name] = {"creep_m_s": creep_speed(name), "stand_height_m": stand_height(name), "steps_per_s": rate,
+                     "ratio_to_fast": rate / fast}
+        print(f"{name:34s} {out[name]['creep_m_s']:22.4f} {out[name]['stand_height_m']:20.4f} {rate:12.0f} "
+              f"{rate / fast:7.2f}")
     return out
 
 

@@ -143,6 +143,22 @@ def test_a_tilted_floor_is_the_slope_ground_and_menagerie_contacts_hold_on_it():
     assert abs(creep_speed("fast, impratio 100")) < 0.02  # env.model.impratio over the fast preset's 1
 
 
+def test_impratio_stiffens_the_feet_on_the_pyramidal_cone_only():
+    """The feet's normal compliance: on the flat floor the trunk stands as high under fast as under Menagerie's
+    contacts; impratio 100 on the pyramidal cone lifts it by about 1 cm (the feet sink 6 mm, not 16), on the
+    elliptic cone it does not (benchmarks/slope_contacts.py)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from slope_contacts import stand_height
+
+    menagerie = stand_height("menagerie")
+    assert stand_height("fast") == pytest.approx(menagerie, abs=0.002)
+    assert stand_height("fast, impratio 100") - stand_height("fast") == pytest.approx(0.0094, abs=0.002)
+    assert stand_height("fast, impratio 100, elliptic cone") == pytest.approx(menagerie, abs=0.002)
+
+
 def test_impratio_overrides_the_contact_preset():
     assert build_scene(ModelConfig()).opt.impratio == 1.0
     assert build_scene(ModelConfig(impratio=100.0)).opt.impratio == 100.0
