@@ -36,12 +36,6 @@ from env_throughput import trot_targets  # noqa: E402
 from synloco.envs.go1_model import DEFAULT_JOINT_POS, ModelConfig, build_spec, tilt_quat  # noqa: E402
 
 
-def _noslip(iterations):
-    def edit(spec):
-        spec.option.noslip_iterations = iterations
-    return edit
-
-
 def _elliptic(spec):
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
 
@@ -51,7 +45,7 @@ VARIANTS = {  # name: (ModelConfig fields, an edit of the compiled scene's spec 
     "menagerie": ({"contact": "menagerie"}, None),
     "fast, impratio 100": ({"impratio": 100.0}, None),
     "fast, impratio 100, elliptic cone": ({"impratio": 100.0}, _elliptic),
-    "fast, 2 no-slip iterations": ({}, _noslip(2)),
+    "fast, 2 no-slip iterations": ({"noslip_iterations": 2}, None),
     "fast, tilted ground": ({"ground": "tilted"}, None),
 }
 

@@ -118,7 +118,7 @@ class EvalConfig:
     num_robots: int = 8  # robots per fixed command and per robustness scenario
     repeats: int = 5  # ramp repeats (one robot each)
     seed: int = 0
-    contact: Optional[str] = None  # contact preset for every run (its own impratio); None: as trained
+    contact: Optional[str] = None  # contact preset for every run (its own solver options); None: as trained
     quick: bool = False  # use quick_durations (tests, smoke runs)
     durations: Durations = field(default_factory=Durations)
     quick_durations: Durations = field(default_factory=lambda: Durations(
@@ -260,15 +260,16 @@ def make_protocol_env(pol, cfg, num_envs: int, model: dict | None = None, task: 
     """The eval env: ``cfg.task``, ``task``, then :data:`PROTOCOL_TASK` over the training task;
     ``cfg.contact`` then ``model`` over the training scene.
 
-    A contact preset named here is that preset's physics: a training run's ``env.model.impratio`` is dropped
-    with it unless ``model`` sets one too.
+    A contact preset named here is that preset's physics: a training run's solver options over the preset
+    (:data:`SOLVER_OPTIONS`) are dropped with it unless ``model`` sets them too.
     """
     from synloco.policy_io import make_eval_env
 
     model_over = {} if cfg.contact is None else {"contact": cfg.contact}
     model_over.update(_plain(model) or {})
     if "contact" in model_over:
-        model_over.setdefault("impratio", None)
+        for key, preset_value in SOLVER_OPTIONS.items():
+            model_over.setdefault(key, preset_value)
     task_over = {**(_plain(cfg.task) or {}), **(_plain(task) or {}), **PROTOCOL_TASK}
     return make_eval_env(pol, num_envs, model=model_over, task=task_over, seed=int(cfg.seed))
 
@@ -743,17 +744,23 @@ def default_out_dir(path: Path) -> Path:
     return Path("outputs") / "eval" / name
 
 
-def _impratio(pol, cfg) -> float | None:
-    """The impratio over the contact preset's that the evaluation runs with: the training run's
-    ``env.model.impratio`` when it evaluates as trained (``contact`` null), else none."""
+# the env.model options over a contact preset's physics, and the value that leaves the preset's own
+SOLVER_OPTIONS = {"impratio": None, "noslip_iterations": 0}
+
+
+def _solver_options(pol, cfg) -> dict:
+    """The training run's solver options over the contact preset's that the evaluation runs with (those
+    it set) when it evaluates as trained (``contact`` null), else none."""
     if cfg.contact is not None:
-        return None
-    value = pol.cfg.env.model.get("impratio")
-    return None if value is None else float(value)
+        return {}
+    model = pol.cfg.env.model
+    return {k: model.get(k) for k, off in SOLVER_OPTIONS.items() if model.get(k, off) != off}
 
 
-def _impratio_note(impratio: float | None) -> str:
-    return "" if impratio is None else f" with impratio {impratio:g} (the training run's)"
+def _solver_note(options: dict) -> str:
+    if not options:
+        return ""
+    return " with " + ", ".join(f"{k} {v:g}" for k, v in options.items()) + " (the training run's)"
 
 
 # what evaluate() writes into its folder (with the PNGs of PLOT_PATTERNS)
@@ -813,13 +820,13 @@ def evaluate(cfg: DictConfig | EvalConfig) -> dict:
     metrics: dict[str, Any] = {
         "checkpoint": str(pol.path), "experiment": str(pol.cfg.name), "iteration": pol.iteration,
         "frames": pol.frames, "planner": pol.planner is not None, "num_robots": int(cfg.num_robots),
-        "contact": cfg.contact or str(pol.cfg.env.model.contact), "impratio": _impratio(pol, cfg),
+        "contact": cfg.contact or str(pol.cfg.env.model.contact), "solver_options": _solver_options(pol, cfg),
         "quick": bool(cfg.quick),
         "durations_s": dataclasses.asdict(d), "seed": int(cfg.seed)}
     setup = Section("Setup", (
         f"Checkpoint `{pol.path}` (experiment `{pol.cfg.name}`, iteration {pol.iteration}, {pol.frames} frames, "
         f"planner {'on' if pol.planner is not None else 'off (no-CPG ablation)'}). Contact preset "
-        f"`{metrics['contact']}`{_impratio_note(metrics['impratio'])}; deterministic actions; flat ground under the training randomisation without "
+        f"`{metrics['contact']}`{_solver_note(metrics['solver_options'])}; deterministic actions; flat ground under the training randomisation without "
         f"pushes unless noted; {d.settle:g} s of settling at zero command before each run."
         + (" **Quick mode: durations too short for meaningful numbers.**" if cfg.quick else "")))
     ctx.sections.append(setup)

@@ -102,20 +102,26 @@ def test_scenario_overrides_reach_the_simulator(checkpoint):
     np.testing.assert_allclose(up.base_env.task.heading(), 0.0, atol=1e-9)
 
 
-def test_a_named_contact_preset_drops_the_training_runs_impratio(checkpoint):
+def test_a_named_contact_preset_drops_the_training_runs_solver_options(checkpoint):
     import dataclasses
 
     pol = load_policy(checkpoint)
     cfg = pol.cfg.copy()
     cfg.env.model.impratio = 100.0
+    cfg.env.model.noslip_iterations = 2
     pol = dataclasses.replace(pol, cfg=cfg)
     as_trained = E.make_protocol_env(pol, eval_cfg(), 1).base_env
-    assert as_trained.mj_model.opt.impratio == 100.0 and E._impratio(pol, eval_cfg()) == 100.0
+    assert as_trained.mj_model.opt.impratio == 100.0 and as_trained.mj_model.opt.noslip_iterations == 2
+    assert E._solver_options(pol, eval_cfg()) == {"impratio": 100.0, "noslip_iterations": 2}
+    assert E._solver_note(E._solver_options(pol, eval_cfg())) == (
+        " with impratio 100, noslip_iterations 2 (the training run's)")
     fast = E.make_protocol_env(pol, eval_cfg("contact=fast"), 1).base_env
-    assert fast.mj_model.opt.impratio == 1.0 and E._impratio(pol, eval_cfg("contact=fast")) is None
+    assert fast.mj_model.opt.impratio == 1.0 and fast.mj_model.opt.noslip_iterations == 0
+    assert E._solver_options(pol, eval_cfg("contact=fast")) == {}
     scenario = E.robustness_scenarios(eval_cfg())["menagerie_contact"]
     menagerie = E.make_protocol_env(pol, eval_cfg(), 1, model=scenario.model).base_env
     assert menagerie.model_cfg.contact == "menagerie" and menagerie.model_cfg.impratio is None
+    assert menagerie.mj_model.opt.noslip_iterations == 0
     kept = E.make_protocol_env(pol, eval_cfg("contact=fast"), 1, model={"impratio": 30.0}).base_env
     assert kept.mj_model.opt.impratio == 30.0
 

@@ -165,3 +165,18 @@ def test_impratio_overrides_the_contact_preset():
     assert build_scene(ModelConfig(contact="menagerie")).opt.impratio == 100.0
     with pytest.raises(ValueError, match="impratio"):
         build_scene(ModelConfig(impratio=0.0))
+
+
+def test_noslip_iterations_hold_the_feet_without_stiffening_them():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from slope_contacts import creep_speed, stand_height
+
+    assert build_scene(ModelConfig(noslip_iterations=2)).opt.noslip_iterations == 2
+    assert abs(creep_speed("fast, 2 no-slip iterations")) < 0.001
+    assert stand_height("fast, 2 no-slip iterations") == pytest.approx(stand_height("menagerie"), abs=0.004)
+    for bad in (-1, 1.5, 101):
+        with pytest.raises(ValueError, match=r"noslip_iterations must be an integer in \[0, 100\]"):
+            build_scene(ModelConfig(noslip_iterations=bad))

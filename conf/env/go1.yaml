@@ -4,6 +4,7 @@ action_clip: 10.0     # |a| limit before the residual scale
 model:
   contact: fast       # fast (pyramidal, impratio 1, condim 3) | menagerie (elliptic, 100, condim 6)
   impratio: null      # null: the preset's; 100 holds a standing Go1 on 10 deg under fast (0.013 m/s creep)
+  noslip_iterations: 0  # MuJoCo's no-slip sweeps; 2 hold it (under 0.001 m/s) at about 0.8 of the speed
   ground: flat        # flat | slope | soft | tilted (each robot's own slope, task.slope_prob)
   slope_deg: 10.0
   foot_friction: 0.8

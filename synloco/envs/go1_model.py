@@ -97,6 +97,9 @@ class ModelConfig:
     # friction-to-normal impedance ratio over the preset's (None: the preset's). Under "fast" (1) a standing
     # Go1 creeps down 10 deg at 0.14 m/s; 100 cuts it to 0.013 m/s (benchmarks/slope_contacts.py)
     impratio: float | None = None
+    # MuJoCo's no-slip post-solver sweeps (0: off). 2 hold a standing Go1 on 10 deg under "fast" without
+    # stiffening the feet's normal contact as impratio does, at about 0.8 of the stepping speed
+    noslip_iterations: int = 0
     ground: str = "flat"  # one of GROUND_TYPES
     slope_deg: float = 10.0  # ground="slope": tilt about y; > 0 rises along +x [deg]
     soft_solref: tuple[float, float] = (0.05, 0.6)  # ground="soft": (time const s, damp ratio)
@@ -120,6 +123,8 @@ class ModelConfig:
         POSITIVE.check("foot_friction", self.foot_friction)
         if self.impratio is not None:
             POSITIVE.check("impratio", self.impratio)
+        if not (isinstance(self.noslip_iterations, int) and 0 <= self.noslip_iterations <= 100):
+            raise ValueError(f"noslip_iterations must be an integer in [0, 100] (0: off), got {self.noslip_iterations!r}")
         POSITIVE.check("kp", self.kp)
         Range(0, None).check("kd", self.kd)
         Range(-TRUNK_INERTIAL["mass"], None, low_open=True).check("added_trunk_mass (trunk mass must stay > 0 kg)",
@@ -354,6 +359,7 @@ def _apply_options(spec: mujoco.MjSpec, cfg: ModelConfig) -> None:
     spec.option.timestep = cfg.timestep
     spec.option.cone = preset["cone"]
     spec.option.impratio = preset["impratio"] if cfg.impratio is None else cfg.impratio
+    spec.option.noslip_iterations = cfg.noslip_iterations
     for a in spec.actuators:
         a.set_to_position(kp=cfg.kp, kv=cfg.kd)
         name = a.name.split("_")[-1]
