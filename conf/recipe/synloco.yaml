@@ -2,9 +2,10 @@
 # From random actor weights, in one run at the default batch (algo=ppo_paper): the commands a user drives
 # with, then, once the policy follows v*_x, the exploration noise narrows in two steps, the gait readings
 # and pushes at every gait phase come in, the velocity reward sharpens and a share of the episodes walk on
-# slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/yaw_weight/
-# has what seed 0 reached with it, stance_floor/ the same with the paper's yaw weight, results/recipe/ also
-# without reward.foot_position_floor, and paper_commands/ its flat-ground version on the paper's commands.
+# slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/feet_clearance/
+# has what seed 0 reached with it, yaw_weight/ the same without the clearance cost, stance_floor/ also with the
+# paper's yaw weight, results/recipe/ also without reward.foot_position_floor, and paper_commands/ its
+# flat-ground version on the paper's commands.
 #   python -m synloco.train recipe=synloco
 # Why each value (docs/paper_readings.md Sec. 4-6):
 # - The triggers read the v_x command slope (train/vx_command_slope: 0 standing, 1 following v*_x), which
@@ -74,6 +75,11 @@ recipe:
         # the yaw term at the linear one's weight (the paper's 0.5 halves it): seed 0's joystick w_z error
         # 0.295-0.324 -> 0.128-0.164 rad/s, turning gain 0.65 -> 0.84-0.88 (results/recipe/yaw_weight/)
         reward.terms.tracking_ang_vel: 1.0
+        # a cost on feet swept low over the ground (|h - 0.08 m| sqrt(|v_xy|) per foot): seed 0's rear feet
+        # cleared 4.0-7.1 cm against 2.5-4.5 cm at 0.25, 0.75 and 1 m/s, the heading change after a push fell
+        # from 32-44 to 8-18 deg and on the downhill from 15-27 to 4-6 deg, falls under menagerie 16.4 ->
+        # 12.1 %; the roll std at 1 m/s rose from 1.9 to 2.2 deg under fast (results/recipe/feet_clearance/)
+        reward.terms.feet_clearance: -1.0
     # the gait phase sets the slope back (seed 0: 0.72 -> 0.58, back at 0.70 60 iterations later)
     - name: sharp_tracking
       when: {metric: train/vx_command_slope, above: 0.65, for_iterations: 20}
