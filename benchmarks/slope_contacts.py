@@ -80,7 +80,7 @@ def creep_speed(name: str, slope_deg: float = 10.0) -> float:
 def stand_height(name: str) -> float:
     """Trunk height [m] of a robot holding its default pose on the flat floor, the mean over 2-12 s: the
     feet's normal compliance (the pyramidal cone's impratio stiffens it, the elliptic cone's does not)."""
-    model = compile_variant(name, **({} if VARIANTS[name][0].get("ground") == "tilted" else {"ground": "flat"}))
+    model = compile_variant(name)  # every variant's ground is level until a slope is asked for
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, 0)
     data.ctrl[:] = DEFAULT_JOINT_POS

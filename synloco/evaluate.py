@@ -256,6 +256,10 @@ def _with_nthread(pol, nthread: int):
     return dataclasses.replace(pol, cfg=cfg)
 
 
+# the env.model options over a contact preset's physics, and the value that leaves the preset's own
+SOLVER_OPTIONS = {"impratio": None, "noslip_iterations": 0}
+
+
 def make_protocol_env(pol, cfg, num_envs: int, model: dict | None = None, task: dict | None = None):
     """The eval env: ``cfg.task``, ``task``, then :data:`PROTOCOL_TASK` over the training task;
     ``cfg.contact`` then ``model`` over the training scene.
@@ -742,10 +746,6 @@ def default_out_dir(path: Path) -> Path:
     """``outputs/eval/<name>``: the file stem, prefixed by the run folder for ``checkpoint_*`` files."""
     name = f"{path.parent.name}__{path.stem}" if path.stem.startswith("checkpoint") else path.stem
     return Path("outputs") / "eval" / name
-
-
-# the env.model options over a contact preset's physics, and the value that leaves the preset's own
-SOLVER_OPTIONS = {"impratio": None, "noslip_iterations": 0}
 
 
 def _solver_options(pol, cfg) -> dict:

@@ -1,6 +1,8 @@
 """Slopes per robot: the ``tilted`` floor (a plane on a mocap body) and the task's draw of each episode's tilt."""
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,6 +12,9 @@ from synloco import keys as K
 from synloco.envs.batched import Go1Env
 from synloco.envs.go1_model import ModelConfig, build_scene, tilt_quat
 from synloco.envs.task import TaskConfig
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from slope_contacts import creep_speed, stand_height  # noqa: E402
 
 TILTED = ModelConfig(ground="tilted")
 STILL = dict(randomize=False, spawn_yaw_range=0.0, spawn_joint_noise=0.0, push_interval_s=0.0)
@@ -132,12 +137,6 @@ def test_the_dm_control_task_tilts_its_floor_as_the_batch_does():
 def test_a_tilted_floor_is_the_slope_ground_and_menagerie_contacts_hold_on_it():
     """benchmarks/slope_contacts.py: a robot holding its default pose on 10 deg drifts downhill alike on the
     mocap floor and on the slope ground; Menagerie's contacts hold it."""
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-    from slope_contacts import creep_speed
-
     assert creep_speed("fast, tilted ground") == pytest.approx(creep_speed("fast"), abs=1e-4)
     assert abs(creep_speed("menagerie")) < 0.005
     assert abs(creep_speed("fast, impratio 100")) < 0.02  # env.model.impratio over the fast preset's 1
@@ -147,12 +146,6 @@ def test_impratio_stiffens_the_feet_on_the_pyramidal_cone_only():
     """The feet's normal compliance: on the flat floor the trunk stands as high under fast as under Menagerie's
     contacts; impratio 100 on the pyramidal cone lifts it by about 1 cm (the feet sink 6 mm, not 16), on the
     elliptic cone it does not (benchmarks/slope_contacts.py)."""
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-    from slope_contacts import stand_height
-
     menagerie = stand_height("menagerie")
     assert stand_height("fast") == pytest.approx(menagerie, abs=0.002)
     assert stand_height("fast, impratio 100") - stand_height("fast") == pytest.approx(0.0094, abs=0.002)
@@ -168,15 +161,9 @@ def test_impratio_overrides_the_contact_preset():
 
 
 def test_noslip_iterations_hold_the_feet_without_stiffening_them():
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-    from slope_contacts import creep_speed, stand_height
-
     assert build_scene(ModelConfig(noslip_iterations=2)).opt.noslip_iterations == 2
     assert abs(creep_speed("fast, 2 no-slip iterations")) < 0.001
     assert stand_height("fast, 2 no-slip iterations") == pytest.approx(stand_height("menagerie"), abs=0.004)
     for bad in (-1, 1.5, 101):
-        with pytest.raises(ValueError, match=r"noslip_iterations must be an integer in \[0, 100\]"):
+        with pytest.raises(ValueError, match=r"noslip_iterations=.* outside its valid range \[0, 100\] \(whole"):
             build_scene(ModelConfig(noslip_iterations=bad))

@@ -123,8 +123,7 @@ class ModelConfig:
         POSITIVE.check("foot_friction", self.foot_friction)
         if self.impratio is not None:
             POSITIVE.check("impratio", self.impratio)
-        if not (isinstance(self.noslip_iterations, int) and 0 <= self.noslip_iterations <= 100):
-            raise ValueError(f"noslip_iterations must be an integer in [0, 100] (0: off), got {self.noslip_iterations!r}")
+        Range(0, 100, integer=True).check("noslip_iterations", self.noslip_iterations)
         POSITIVE.check("kp", self.kp)
         Range(0, None).check("kd", self.kd)
         Range(-TRUNK_INERTIAL["mass"], None, low_open=True).check("added_trunk_mass (trunk mass must stay > 0 kg)",
@@ -359,7 +358,7 @@ def _apply_options(spec: mujoco.MjSpec, cfg: ModelConfig) -> None:
     spec.option.timestep = cfg.timestep
     spec.option.cone = preset["cone"]
     spec.option.impratio = preset["impratio"] if cfg.impratio is None else cfg.impratio
-    spec.option.noslip_iterations = cfg.noslip_iterations
+    spec.option.noslip_iterations = int(cfg.noslip_iterations)
     for a in spec.actuators:
         a.set_to_position(kp=cfg.kp, kv=cfg.kd)
         name = a.name.split("_")[-1]
