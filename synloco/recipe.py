@@ -477,24 +477,60 @@ class Recipe:
         return [f"iteration {iteration + 1}: recipe {self.name!r} phase {self.index - len(entered) + i + 1}/"
                 f"{len(self.phases)} {p.describe()}" for i, p in enumerate(entered)]
 
+    def replayed(self, rows: Sequence[Mapping], iteration: int) -> tuple[int, list[float]] | None:
+        """Where this recipe would be after ``iteration``, advanced from a new run over a run's logged
+        ``rows`` (one per iteration, with ``train/iteration``, ``train/phase`` and the trigger metrics):
+        the phases in force and the next trigger's window. None when a row is missing or the run had
+        another number of phases in force than this recipe would in some iteration. Leaves the recipe as
+        it is."""
+        by_it = {int(r["train/iteration"]): r for r in rows if "train/iteration" in r}
+        if any(i not in by_it or "train/phase" not in by_it[i] for i in range(1, iteration + 1)):
+            return None
+        saved = self.index, self.window
+        self.index, self.window = 0, []
+        try:
+            self.advance(0)
+            for i in range(1, iteration + 1):
+                row = by_it[i]
+                if row["train/phase"] != self.index:
+                    return None
+                self.advance(i, {k: math.nan if v is None else v for k, v in row.items()})  # logged NaN is null
+            return self.index, list(self.window)
+        except RecipeError:  # a trigger's metric the run did not log
+            return None
+        finally:
+            self.index, self.window = saved
+
     # ---- checkpoints --------------------------------------------------------------
     def state_dict(self) -> dict:
         return {"name": self.name, "phases": [p.name for p in self.phases], "index": self.index,
                 "window": list(self.window)}
 
-    def start(self, state: dict | None, iteration: int) -> list[str]:
+    def start(self, state: dict | None, iteration: int, rows: Sequence[Mapping] | None = None) -> list[str]:
         """Before the first iteration after ``iteration``: the checkpoint's place in the recipe (``state``;
         None for a new run) and the phases due; lines saying so. :meth:`put_in_force` then puts the
         values in force on the run's fresh objects.
 
-        A checkpoint whose recipe had other phases (or none) starts this recipe over at ``iteration``:
-        its ``at_iteration`` phases up to the next iteration come into force at once, its metric
-        triggers count from here.
+        A checkpoint whose recipe had other phases (or none) goes on where this recipe would be had the
+        run trained with it, when its logged ``rows`` (its ``metrics.jsonl``) show that: this recipe,
+        replayed over them (:meth:`replayed`), has the checkpoint's phases in force at every iteration.
+        That holds for a recipe that appends phases to the checkpoint's: a late phase is tried from a
+        checkpoint before it exactly as in a run from the first iteration. Otherwise this recipe starts
+        over at ``iteration``: its ``at_iteration`` phases up to the next iteration come into force at
+        once, its metric triggers count from here.
         """
         notes = []
         had = list(state.get("phases", [])) if state else []
-        if state is not None and had == [p.name for p in self.phases]:
+        names = [p.name for p in self.phases]
+        place = self.replayed(rows, iteration) if state is not None and rows is not None and had != names else None
+        if state is not None and had == names:
             self.index, self.window = int(state["index"]), [float(v) for v in state["window"]]
+        elif place is not None and names[:int(state["index"])] == had[:int(state["index"])] \
+                and place[0] >= int(state["index"]):
+            self.index, self.window = place
+            notes.append(f"the checkpoint was trained with recipe {state.get('name')!r} and its phases {had}; "
+                         f"this run's recipe {self.name!r} had them in force at the same iterations (replayed "
+                         f"over the run's metrics) and goes on from its place there")
         elif (self.phases or had) and iteration > 0:
             old = f"recipe {state.get('name')!r} with {state['index']} of its phases {had} in force" if state else \
                 "no recipe"

@@ -48,6 +48,21 @@ def trim_metrics(path: Path, iteration: int) -> int:
     return len(lines) - len(keep)
 
 
+def logged_rows(path: Path, iteration: int) -> list[dict]:
+    """The rows of the metrics file ``path`` up to ``iteration`` (none when it is missing; cut-short lines skipped)."""
+    if not path.is_file():
+        return []
+    rows = []
+    for line in path.read_text().splitlines():
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError:
+            continue
+        if row.get("train/iteration", 0) <= iteration:
+            rows.append(row)
+    return rows
+
+
 def _iteration(line: str) -> float:
     """The row's ``train/iteration``; inf for a line cut short by a killed write (it is dropped)."""
     try:

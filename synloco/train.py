@@ -46,7 +46,7 @@ from synloco.modules.policy import (GaussianHead, input_layout, make_actor_criti
                                      set_precision)
 from synloco.recipe import Recipe, Running
 from synloco.rewards import RewardComposer, make_reward_transform
-from synloco.rundir import claim_run_dir, resumes_last, start_run_files
+from synloco.rundir import METRICS, claim_run_dir, logged_rows, resumes_last, start_run_files
 
 
 # ---------------------------------------------------------------------------
@@ -398,7 +398,8 @@ def train(cfg: DictConfig) -> dict:
                               f"algo.iterations={algo.iterations} leaves nothing to train: algo.iterations is "
                               f"the total to reach, counted from iteration 0, so set it above {start_iter}, "
                               f"e.g. algo.iterations={start_iter + 1000} for 1000 more")
-    for note in recipe.start(ckpt.get("recipe") if ckpt else None, start_iter):  # the phases in force next
+    rows = logged_rows(Path(cfg.resume).parent / METRICS, start_iter) if ckpt else None  # the checkpoint's run
+    for note in recipe.start(ckpt.get("recipe") if ckpt else None, start_iter, rows):  # the phases in force next
         print(note)
     running = Running(env, loss_module, head, planner, curriculum)
     recipe.put_in_force(running)  # before the first reset; a resumed run trains with its phase's values

@@ -392,6 +392,41 @@ def test_resume_with_another_recipe_starts_it_at_the_checkpoint_iteration(tmp_pa
             "this run's recipe 'none' has no phases: the config's values hold from iteration 5") in capsys.readouterr().out
 
 
+@pytest.mark.parametrize("logged", [True, False])
+def test_resume_with_a_recipe_that_appends_a_phase_goes_on_as_a_run_with_it_from_the_start(tmp_path, logged, capsys):
+    """A phase appended to the checkpoint's recipe: replayed over the run's metrics.jsonl, its trigger window
+    holds iteration 2's value, so the resumed rows are a run's with both phases from iteration 1 (the second
+    phase in force from iteration 4). Without the metrics the recipe starts over: the window counts from 3."""
+    first = {"name": "first", "at_iteration": 2, "set": {"algo.noise_std_max": 0.4}}
+    second = {"name": "second", "when": {"metric": "train/frames", "above": 0.0, "for_iterations": 2},
+              "set": {"algo.noise_std_max": 0.3}}
+    full = _history(_cfg(*TINY, "algo.iterations=5", f"run_dir={tmp_path / 'full'}", phases=[first, second]))
+    assert [h["train/phase"] for h in full] == [0, 1, 1, 2, 2]
+    T.train(_cfg(*TINY, "algo.iterations=2", f"run_dir={tmp_path / 'a'}", phases=[first]))
+    if not logged:
+        (tmp_path / "a" / "metrics.jsonl").unlink()
+    capsys.readouterr()
+    rest = _history(_cfg(*TINY, "algo.iterations=5", f"run_dir={tmp_path / 'b'}",
+                         f"resume={tmp_path / 'a' / 'checkpoint_last.pt'}", phases=[first, second]))
+    out = capsys.readouterr().out
+    if logged:
+        _same_rows(full[2:], rest)
+        assert ("the checkpoint was trained with recipe 'test' and its phases ['first']; this run's recipe 'test' "
+                "had them in force at the same iterations (replayed over the run's metrics)") in out
+    else:
+        assert [h["train/phase"] for h in rest] == [1, 1, 2]
+        assert "this run's recipe 'test' starts from iteration 3" in out
+
+
+def test_a_replay_is_refused_when_the_run_had_other_phases_in_force():
+    recipe = Recipe([{"name": "a", "at_iteration": 2, "set": {"algo.noise_std_max": 0.4}}], _cfg(), "test")
+    rows = [{"train/iteration": i, "train/phase": p} for i, p in [(1, 0), (2, 1), (3, 1)]]
+    assert recipe.replayed(rows, 3) == (1, [])
+    assert recipe.replayed(rows[:2], 3) is None  # iteration 3 not logged
+    assert recipe.replayed([{**r, "train/phase": 0} for r in rows], 3) is None  # the run never entered 'a'
+    assert recipe.index == 0
+
+
 # ---------------------------------------------------------------------------
 # the shipped recipe
 # ---------------------------------------------------------------------------
