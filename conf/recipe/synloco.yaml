@@ -92,6 +92,9 @@ recipe:
       set:
         env.task.slope_prob: 0.5
         env.task.slope_deg_range: [0.0, 12.0]
+    # No later phase: 150 iterations of the non-foot termination and pushes every 2.5 s after this one left
+    # seed 0's falls under the training push at 7.4 / 12.1 % (fast / menagerie; 7.8 / 12.1 % without) and
+    # slowed it on the 10 deg uphill to 36 / 68 % of the command (58 / 96 %): results/recipe/recover/.
 # the slopes phase tilts each robot's own floor: a plane on a mocap body, level until a slope is drawn
 # (the flat ground's physics bit for bit until then)
 env:
