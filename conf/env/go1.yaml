@@ -5,6 +5,8 @@ model:
   contact: fast       # fast (pyramidal, impratio 1, condim 3) | menagerie (elliptic, 100, condim 6)
   impratio: null      # null: the preset's; 100 holds a standing Go1 on 10 deg under fast (0.013 m/s creep)
   noslip_iterations: 0  # MuJoCo's no-slip sweeps; 2 hold it (under 0.001 m/s) at about 0.8 of the speed
+  # (the recipe trained with 2 turned worse, joystick w_z error 0.22-0.26 rad/s, and fell more under
+  # menagerie, 18.8 %: results/recipe/noslip/)
   ground: flat        # flat | slope | soft | tilted (each robot's own slope, task.slope_prob)
   slope_deg: 10.0
   foot_friction: 0.8
