@@ -418,6 +418,15 @@ def test_resume_with_a_recipe_that_appends_a_phase_goes_on_as_a_run_with_it_from
         assert "this run's recipe 'test' starts from iteration 3" in out
 
 
+def test_the_logged_rows_stop_at_the_checkpoint_and_skip_a_cut_short_line(tmp_path):
+    from synloco.rundir import logged_rows
+
+    path = tmp_path / "metrics.jsonl"
+    assert logged_rows(path, 3) == []
+    path.write_text('{"train/iteration": 1}\n{"train/iteration": 2}\n{"train/iteration": 3}\n{"train/itera')
+    assert [r["train/iteration"] for r in logged_rows(path, 2)] == [1, 2]
+
+
 def test_a_replay_is_refused_when_the_run_had_other_phases_in_force():
     recipe = Recipe([{"name": "a", "at_iteration": 2, "set": {"algo.noise_std_max": 0.4}}], _cfg(), "test")
     rows = [{"train/iteration": i, "train/phase": p} for i, p in [(1, 0), (2, 1), (3, 1)]]
