@@ -522,11 +522,11 @@ class Recipe:
         notes = []
         had = list(state.get("phases", [])) if state else []
         names = [p.name for p in self.phases]
-        place = self.replayed(rows, iteration) if state is not None and rows is not None and had != names else None
+        k = int(state["index"]) if state else 0  # the checkpoint's phases in force
         if state is not None and had == names:
-            self.index, self.window = int(state["index"]), [float(v) for v in state["window"]]
-        elif place is not None and names[:int(state["index"])] == had[:int(state["index"])] \
-                and place[0] >= int(state["index"]):
+            self.index, self.window = k, [float(v) for v in state["window"]]
+        elif state is not None and rows is not None and names[:k] == had[:k] \
+                and (place := self.replayed(rows, iteration)) is not None and place[0] >= k:
             self.index, self.window = place
             notes.append(f"the checkpoint was trained with recipe {state.get('name')!r} and its phases {had}; "
                          f"this run's recipe {self.name!r} had them in force at the same iterations (replayed "

@@ -50,17 +50,8 @@ def trim_metrics(path: Path, iteration: int) -> int:
 
 def logged_rows(path: Path, iteration: int) -> list[dict]:
     """The rows of the metrics file ``path`` up to ``iteration`` (none when it is missing; cut-short lines skipped)."""
-    if not path.is_file():
-        return []
-    rows = []
-    for line in path.read_text().splitlines():
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError:
-            continue
-        if row.get("train/iteration", 0) <= iteration:
-            rows.append(row)
-    return rows
+    lines = path.read_text().splitlines() if path.is_file() else []
+    return [json.loads(line) for line in lines if _iteration(line) <= iteration]  # a cut-short line is at inf
 
 
 def _iteration(line: str) -> float:
