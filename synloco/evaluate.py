@@ -676,7 +676,7 @@ def joystick_command(t, cfg: Joystick) -> np.ndarray:
 
 
 def joystick_protocol(ctx: Context) -> dict:
-    """Time-varying v*_x and w*_z (SYNLOCO Sec. V, joystick driving): tracking errors."""
+    """Time-varying v*_x, v*_y and w*_z (SYNLOCO Sec. V, joystick driving): tracking errors."""
     d, n = ctx.d, int(ctx.cfg.num_robots)
     js = Joystick(**_plain(ctx.cfg.joystick))
     env = make_protocol_env(ctx.pol, ctx.cfg, n)
@@ -715,12 +715,16 @@ def yaw_cycle_tracking(r: Rollout) -> dict[str, float]:
 
 
 def plot_joystick(r: Rollout, path: Path) -> Path:
-    """Commanded vs measured v_x and w_z over time, mean +- std over robots (one PNG)."""
+    """Commanded vs measured v_x, v_y (when it is driven) and w_z over time, mean +- std over robots
+    (one PNG)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(8, 5), layout="constrained")
-    axes = fig.subplots(2, 1, sharex=True)
-    for ax, (series, idx, label) in zip(axes, ((r.lin_vel, 0, "v_x [m/s]"), (r.ang_vel, 2, "w_z [rad/s]"))):
+    channels = [(r.lin_vel, 0, "v_x [m/s]"), (r.lin_vel, 1, "v_y [m/s]"), (r.ang_vel, 2, "w_z [rad/s]")]
+    if not np.any(r.commands[..., 1]):
+        del channels[1]
+    fig = Figure(figsize=(8, 2.5 * len(channels)), layout="constrained")
+    axes = fig.subplots(len(channels), 1, sharex=True)
+    for ax, (series, idx, label) in zip(axes, channels):
         mean, std = M.mean_std_over_repeats(series[..., idx].T)
         ax.plot(r.t, r.commands[:, 0, idx], "k--", lw=1.5, label="command")
         ax.plot(r.t, mean, "C0-", lw=1.5, label=f"measured, mean of {r.alive.shape[1]}")

@@ -198,6 +198,23 @@ def test_joystick_commands_drive_all_three_channels_within_their_ranges():
     assert not E.joystick_command(t, E.Joystick(vy_max=0.0))[:, 1].any()  # the paper's: forward and yaw
 
 
+@pytest.mark.parametrize("vy_max, panels", [(0.5, 3), (0.0, 2)])
+def test_the_joystick_plot_has_a_panel_per_driven_channel(tmp_path, vy_max, panels):
+    """v_x, v_y and w_z against their commands; v_y only where the protocol drives it (the paper's
+    joystick drives v*_x and w*_z)."""
+    import matplotlib.image
+
+    T, N, dt = 50, 2, 0.02
+    t = dt * np.arange(1, T + 1)
+    commands = np.repeat(E.joystick_command(t, E.Joystick(vy_max=vy_max))[:, None], N, axis=1)
+    z = lambda *s: np.zeros((T, N, *s))
+    r = E.Rollout(dt=dt, commands=commands, lin_vel=commands * 0.9, ang_vel=commands * 0.9, height=z(),
+                  pitch=z(), roll=z(), contact=z(4).astype(bool), foot_w=z(4, 3), foot_b=z(4, 3),
+                  foot_des_b=z(4, 3), specific_power=z(), alive=np.ones((T, N), bool), survived=np.ones(N, bool))
+    png = matplotlib.image.imread(E.plot_joystick(r, tmp_path / "joystick.png"))
+    assert png.shape[0] == round(2.5 * panels * E.P.DPI)  # 2.5 inches a panel
+
+
 def test_user_outputs_default_to_the_ignored_outputs_folder():
     assert E.default_out_dir(Path("runs/r1/checkpoint_last.pt")) == Path("outputs/eval/r1__checkpoint_last")
     assert E.default_out_dir(Path("synloco/assets/policy_synloco.pt")) == Path("outputs/eval/policy_synloco")
