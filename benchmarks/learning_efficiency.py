@@ -3,6 +3,7 @@
     python benchmarks/learning_efficiency.py --short                  # a 2-minute check of both loops
     python benchmarks/learning_efficiency.py --seeds 0 1 --iterations 400 --out results/learning_efficiency
     python benchmarks/learning_efficiency.py --iterations 400 -- algo=ppo_cpu +experiment=ablation_no_cpg
+    python benchmarks/learning_efficiency.py --resume ...             # the same command, after a Ctrl-C
 
 Both loops train on ``synloco.train.make_env`` of the same Hydra config (the
 trailing overrides): synloco's through ``synloco.train.train``, rsl_rl's through
@@ -57,16 +58,34 @@ def run_dir(out: Path, name: str) -> Path:
     return REPO / "outputs" / "benchmark_runs" / out.resolve().name / name
 
 
-def run(loop: str, seed: int, iterations: int, overrides: list[str], out: Path) -> list[dict]:
-    """Train one loop on one seed; writes and returns its per-iteration metrics."""
+def run(loop: str, seed: int, iterations: int, overrides: list[str], out: Path, resume: bool = False) -> list[dict]:
+    """Train one loop on one seed; writes and returns its per-iteration metrics.
+
+    With ``resume``, synloco's loop continues from its run folder's ``checkpoint_last.pt`` (a run
+    stopped by Ctrl-C or SIGTERM leaves it) and its metrics are the folder's ``metrics.jsonl``, the
+    rows before the stop included. A run that stops before ``iterations`` writes no metrics here and
+    exits, saying how to continue it.
+    """
     from tqdm.auto import tqdm
 
-    cfg = compose([*overrides, f"algo.iterations={iterations}"], seed, run_dir(out, f"{loop}_s{seed}"))
+    where = run_dir(out, f"{loop}_s{seed}")
+    last = where / "checkpoint_last.pt"
+    extra = [f"resume={last}"] if resume and loop == "synloco" and last.is_file() else []
+    if loop == "synloco" and not extra and where.is_dir() and any(where.iterdir()):
+        raise SystemExit(f"{where} holds an earlier run of {loop} seed {seed}: --resume continues it; remove the "
+                         "folder to start over")
+    cfg = compose([*overrides, f"algo.iterations={iterations}", *extra], seed, where)
     path = out / f"metrics_{loop}_s{seed}.jsonl"
     if loop == "synloco":
+        from synloco.rundir import METRICS, logged_rows
         from synloco.train import train
 
-        history = train(cfg)["history"]
+        train(cfg)
+        history = logged_rows(where / METRICS, iterations)
+        if not history or history[-1]["train/iteration"] < iterations:
+            done = history[-1]["train/iteration"] if history else 0
+            raise SystemExit(f"{loop} seed {seed} stopped at iteration {done} of {iterations}: the same command "
+                             f"with --resume continues it from {last}")
     else:
         from synloco.peers.rsl_rl import train_rsl_rl
 
@@ -188,6 +207,9 @@ def main(argv=None) -> dict:
     p.add_argument("--out", type=Path, default=REPO / "outputs" / "learning_efficiency")
     p.add_argument("--replot", action="store_true",
                    help="only re-read <out>/metrics_*.jsonl[.gz], plot and tabulate")
+    p.add_argument("--resume", action="store_true",
+                   help="continue synloco's runs from their run folders' checkpoint_last.pt (rsl_rl's loop keeps "
+                        "no checkpoint and starts over)")
     p.add_argument("overrides", nargs="*", help="Hydra overrides of the training config (after --)")
     args = p.parse_args(argv)
     overrides = list(args.overrides)
@@ -201,7 +223,7 @@ def main(argv=None) -> dict:
     else:
         for seed in args.seeds:
             for loop in args.loops:
-                runs[(loop, seed)] = run(loop, seed, args.iterations, overrides, args.out)
+                runs[(loop, seed)] = run(loop, seed, args.iterations, overrides, args.out, args.resume)
     table = summarise(runs, args.criteria, args.window)
     write_summary(table, args.out, "learning_efficiency.py", argv, args.replot)
     plot(runs, args.out / "learning_efficiency.png", args.window)

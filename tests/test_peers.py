@@ -167,3 +167,24 @@ def test_benchmark_runs_keep_their_checkpoints_out_of_the_study_folder(tmp_path)
     where = b.run_dir(tmp_path / "results" / "study", "synloco_s0")
     assert where == REPO / "outputs" / "benchmark_runs" / "study" / "synloco_s0"
     assert "outputs/" in (REPO / ".gitignore").read_text().split()  # ignored by git
+
+
+def test_a_resumed_benchmark_run_gives_the_rows_of_one_run_through(tmp_path, monkeypatch):
+    """--resume continues synloco's loop from its run folder's checkpoint_last.pt: 2 iterations, then 2
+    more, log the rows of 4 in one go; without --resume a folder that holds a run is refused."""
+    b = _bench()
+    tiny = [o for o in TINY if not o.startswith("algo.iterations")]
+    rows = {}
+    for name, steps in (("through", [4]), ("resumed", [2, 4])):
+        monkeypatch.setattr(b, "run_dir", lambda out, run, name=name: tmp_path / "runs" / name / run)
+        for i, n in enumerate(steps):
+            out = tmp_path / name
+            args = ["--loops", "synloco", "--seeds", "0", "--iterations", str(n), "--window", "1", "--out", str(out)]
+            b.main(args + (["--resume"] if i else []) + ["--", *tiny])
+        rows[name] = b.load_metrics(out / "metrics_synloco_s0.jsonl")
+    assert [r["train/iteration"] for r in rows["resumed"]] == [1, 2, 3, 4]
+    for key in ("train/lin_vel_error", "train/kl", "train/lr", "train/action_std"):
+        assert [r[key] for r in rows["resumed"]] == [r[key] for r in rows["through"]], key
+    with pytest.raises(SystemExit, match="--resume continues it"):
+        b.main(["--loops", "synloco", "--seeds", "0", "--iterations", "5", "--out", str(tmp_path / "resumed"),
+                "--", *tiny])
