@@ -39,6 +39,7 @@ PANELS = (("reward/tracking_lin_vel", "tracking_lin_vel (term)"), ("reward/track
           ("train/lin_vel_error", "|v*_xy - v_xy| [m/s]"), ("train/ang_vel_error", "|w*_z - w_z| [rad/s]"),
           ("train/vx_command_slope", "v_x command slope"), ("train/lr_mean", "learning rate (lr_mean, else lr)"))
 SHORT = ["algo.num_envs=64", "algo.steps_per_env=24", "env.nthread=2"]
+RSL_RL_CHECKPOINT_EVERY = 10  # iterations (synloco's loop writes checkpoint_last.pt when stopped and at the end)
 
 
 def compose(overrides: list[str], seed: int, run_dir: Path):
@@ -61,37 +62,41 @@ def run_dir(out: Path, name: str) -> Path:
 def run(loop: str, seed: int, iterations: int, overrides: list[str], out: Path, resume: bool = False) -> list[dict]:
     """Train one loop on one seed; writes and returns its per-iteration metrics.
 
-    With ``resume``, synloco's loop continues from its run folder's ``checkpoint_last.pt`` (a run
-    stopped by Ctrl-C or SIGTERM leaves it) and its metrics are the folder's ``metrics.jsonl``, the
-    rows before the stop included. A run that stops before ``iterations`` writes no metrics here and
-    exits, saying how to continue it.
+    Each loop keeps ``checkpoint_last.pt`` in its run folder (:func:`run_dir`; rsl_rl's loop
+    rewrites it every ``RSL_RL_CHECKPOINT_EVERY`` iterations too), which a stop by Ctrl-C or
+    SIGTERM leaves. With ``resume`` the loop continues from it, the rows before the stop included.
+    A run that stops before ``iterations`` writes no metrics here and exits, saying how to continue it.
     """
     from tqdm.auto import tqdm
 
     where = run_dir(out, f"{loop}_s{seed}")
     last = where / "checkpoint_last.pt"
-    extra = [f"resume={last}"] if resume and loop == "synloco" and last.is_file() else []
-    if loop == "synloco" and not extra and where.is_dir() and any(where.iterdir()):
+    resuming = resume and last.is_file()
+    if not resuming and where.is_dir() and any(where.iterdir()):
         raise SystemExit(f"{where} holds an earlier run of {loop} seed {seed}: --resume continues it; remove the "
                          "folder to start over")
+    extra = [f"resume={last}"] if resuming and loop == "synloco" else []
     cfg = compose([*overrides, f"algo.iterations={iterations}", *extra], seed, where)
-    path = out / f"metrics_{loop}_s{seed}.jsonl"
     if loop == "synloco":
         from synloco.rundir import METRICS, logged_rows
         from synloco.train import train
 
         train(cfg)
         history = logged_rows(where / METRICS, iterations)
-        if not history or history[-1]["train/iteration"] < iterations:
-            done = history[-1]["train/iteration"] if history else 0
-            raise SystemExit(f"{loop} seed {seed} stopped at iteration {done} of {iterations}: the same command "
-                             f"with --resume continues it from {last}")
     else:
         from synloco.peers.rsl_rl import train_rsl_rl
 
+        where.mkdir(parents=True, exist_ok=True)
         bar = tqdm(total=iterations, desc=f"rsl_rl s{seed}", unit="it", dynamic_ncols=True)
-        history = train_rsl_rl(cfg, on_iteration=lambda m: bar.update(1))
+        history = train_rsl_rl(cfg, on_iteration=lambda m: bar.update(m["train/iteration"] - bar.n),
+                               checkpoint=last, checkpoint_every=RSL_RL_CHECKPOINT_EVERY,
+                               resume=last if resuming else None)
         bar.close()
+    if not history or history[-1]["train/iteration"] < iterations:
+        done = history[-1]["train/iteration"] if history else 0
+        raise SystemExit(f"{loop} seed {seed} stopped at iteration {done} of {iterations}: the same command "
+                         f"with --resume continues it from {last}")
+    path = out / f"metrics_{loop}_s{seed}.jsonl"
     write_metrics(path, history)
     return history
 
@@ -208,8 +213,7 @@ def main(argv=None) -> dict:
     p.add_argument("--replot", action="store_true",
                    help="only re-read <out>/metrics_*.jsonl[.gz], plot and tabulate")
     p.add_argument("--resume", action="store_true",
-                   help="continue synloco's runs from their run folders' checkpoint_last.pt (rsl_rl's loop keeps "
-                        "no checkpoint and starts over)")
+                   help="continue each run from its run folder's checkpoint_last.pt, as if it had never stopped")
     p.add_argument("overrides", nargs="*", help="Hydra overrides of the training config (after --)")
     args = p.parse_args(argv)
     overrides = list(args.overrides)

@@ -47,6 +47,16 @@ def _to_numpy(x):
     return x
 
 
+def pack_env_state(base_env) -> dict:
+    """Every robot's physics, task and observation state (``get_sim_state``) as tensors, for ``torch.save``."""
+    return _to_torch(base_env.get_sim_state())
+
+
+def unpack_env_state(saved: dict) -> dict:
+    """The inverse of :func:`pack_env_state`: what ``set_sim_state`` takes."""
+    return _to_numpy(saved)
+
+
 def save_checkpoint(path, cfg: DictConfig, env, loss_module, optim, lr: float, iteration: int,
                     frames: int, curriculum, collector, recipe=None) -> Path:
     """Write a checkpoint atomically (a crash mid-write never corrupts the last one).
@@ -71,13 +81,19 @@ def save_checkpoint(path, cfg: DictConfig, env, loss_module, optim, lr: float, i
         "torch_rng": torch.get_rng_state(),
         "curriculum": {"interval_s": curriculum.interval_s, "max_vel": curriculum.max_vel,
                        "level": curriculum.level},
-        "env_state": _to_torch(base.get_sim_state()),
+        "env_state": pack_env_state(base),
         "carrier": collector._carrier.to_dict(),
         "recipe": None if recipe is None else recipe.state_dict(),
     }
     bad = first_non_finite(state["loss_module"])
     if bad is not None:
         raise NonFiniteError(f"not writing {str(path)!r}: network parameter {bad} holds NaN or inf")
+    return save_atomically(state, path)
+
+
+def save_atomically(state: dict, path) -> Path:
+    """``torch.save`` to ``path`` + ``.tmp``, then rename: a crash mid-write leaves the old file whole."""
+    path = Path(path)
     tmp = path.with_name(path.name + TMP_SUFFIX)
     try:
         torch.save(state, tmp)
@@ -131,7 +147,7 @@ def load_checkpoint(path, cfg: DictConfig | None = None) -> dict:
         if data["num_envs"] != cfg.algo.num_envs:
             raise CheckpointError(f"checkpoint {str(path)!r} has {data['num_envs']} envs; the config asks for "
                                   f"algo.num_envs={cfg.algo.num_envs}")
-        data["env_state"] = _to_numpy(data["env_state"])
+        data["env_state"] = unpack_env_state(data["env_state"])
     bad = first_non_finite(data["optimizer"].get("state", {}))
     if bad is not None:
         raise CheckpointError(f"checkpoint {str(path)!r}: optimiser state {bad} holds NaN or inf (a diverged run); "

@@ -1,6 +1,8 @@
 """rsl_rl's PPO on synloco's env (synloco.peers.rsl_rl) and the learning-efficiency benchmark's arithmetic."""
 
 import importlib.util
+import os
+import signal
 import sys
 from pathlib import Path
 
@@ -9,6 +11,7 @@ import torch
 from hydra import compose, initialize_config_dir
 
 import synloco.train as T
+from synloco.checkpoint import CheckpointError
 from synloco.config import policy_config
 from synloco.modules.policy import CRITIC_INPUT, POLICY_INPUT, make_actor_critic
 
@@ -169,8 +172,9 @@ def test_benchmark_runs_keep_their_checkpoints_out_of_the_study_folder(tmp_path)
     assert "outputs/" in (REPO / ".gitignore").read_text().split()  # ignored by git
 
 
-def test_a_resumed_benchmark_run_gives_the_rows_of_one_run_through(tmp_path, monkeypatch):
-    """--resume continues synloco's loop from its run folder's checkpoint_last.pt: 2 iterations, then 2
+@pytest.mark.parametrize("loop", ["synloco", "rsl_rl"])
+def test_a_resumed_benchmark_run_gives_the_rows_of_one_run_through(tmp_path, monkeypatch, loop):
+    """--resume continues a loop from its run folder's checkpoint_last.pt: 2 iterations, then 2
     more, log the rows of 4 in one go; without --resume a folder that holds a run is refused."""
     b = _bench()
     tiny = [o for o in TINY if not o.startswith("algo.iterations")]
@@ -179,12 +183,34 @@ def test_a_resumed_benchmark_run_gives_the_rows_of_one_run_through(tmp_path, mon
         monkeypatch.setattr(b, "run_dir", lambda out, run, name=name: tmp_path / "runs" / name / run)
         for i, n in enumerate(steps):
             out = tmp_path / name
-            args = ["--loops", "synloco", "--seeds", "0", "--iterations", str(n), "--window", "1", "--out", str(out)]
+            args = ["--loops", loop, "--seeds", "0", "--iterations", str(n), "--window", "1", "--out", str(out)]
             b.main(args + (["--resume"] if i else []) + ["--", *tiny])
-        rows[name] = b.load_metrics(out / "metrics_synloco_s0.jsonl")
+        rows[name] = b.load_metrics(out / f"metrics_{loop}_s0.jsonl")
     assert [r["train/iteration"] for r in rows["resumed"]] == [1, 2, 3, 4]
-    for key in ("train/lin_vel_error", "train/kl", "train/lr", "train/action_std"):
+    for key in ("train/lin_vel_error", "train/loss_critic", "train/lr", "train/action_std"):
         assert [r[key] for r in rows["resumed"]] == [r[key] for r in rows["through"]], key
     with pytest.raises(SystemExit, match="--resume continues it"):
-        b.main(["--loops", "synloco", "--seeds", "0", "--iterations", "5", "--out", str(tmp_path / "resumed"),
+        b.main(["--loops", loop, "--seeds", "0", "--iterations", "5", "--out", str(tmp_path / "resumed"),
                 "--", *tiny])
+
+
+def test_a_signal_stops_rsl_rls_loop_after_its_iteration_with_a_checkpoint_that_resumes_it(tmp_path):
+    cfg = _cfg()
+    through = train_rsl_rl(cfg, iterations=3)
+    last = tmp_path / "checkpoint_last.pt"
+
+    def interrupt(metrics):
+        if metrics["train/iteration"] == 2:
+            os.kill(os.getpid(), signal.SIGINT)  # as Ctrl-C does: the iteration in progress is the last
+
+    stopped = train_rsl_rl(cfg, iterations=3, on_iteration=interrupt, checkpoint=last)
+    assert [r["train/iteration"] for r in stopped] == [1, 2]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # the handler is given back
+    resumed = train_rsl_rl(cfg, iterations=3, checkpoint=last, resume=last)
+    assert [r["train/lin_vel_error"] for r in resumed] == [r["train/lin_vel_error"] for r in through]
+    assert resumed[-1]["train/lr"] == through[-1]["train/lr"]
+    with pytest.raises(CheckpointError, match="seed 0; the config asks for 1"):
+        train_rsl_rl(_cfg("seed=1"), iterations=3, resume=last)
+    (tmp_path / "bad.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(CheckpointError, match="bad.pt' is corrupt"):
+        train_rsl_rl(cfg, iterations=3, resume=tmp_path / "bad.pt")
