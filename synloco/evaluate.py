@@ -615,7 +615,10 @@ def robustness_protocol(ctx: Context) -> dict:
                          "heading_change_deg": float(heading.mean()), "heading_change_max_deg": float(heading.max()),
                          "robots": robots, "duration_s": seconds, "model": dict(sc.model), "task": dict(sc.task)}
         if _one_push(env.base_env.task, ctx.steps(seconds) + ctx.steps(d.settle)):
-            results[name]["falls_by_push"] = M.falls_by_push(env.base_env.task.last_push, ~r.survived)
+            task = env.base_env.task
+            results[name]["falls_by_push"] = M.falls_by_push(task.last_push, ~r.survived)
+            results[name]["falls_by_push_direction"] = M.falls_by_push_direction(task.last_push,
+                                                                                 task.last_push_heading, ~r.survived)
     rows = [[name, f"{res['vx_command']:g}", _rate_ci(res["survival_rate"], res["survival_ci95"]), res["mean_velocity"],
              _pct(res["speed_ratio"]), res["tracking_error"],
              f"{_fmt(res['heading_change_deg'], 1)} / {_fmt(res['heading_change_max_deg'], 1)}",
@@ -623,6 +626,8 @@ def robustness_protocol(ctx: Context) -> dict:
             for name, res in results.items()]
     push_rows = [[name, f"{b['lo']:g}-{b['hi']:g}", b["robots"], _pct(b["fall_rate"])]
                  for name, res in results.items() for b in res.get("falls_by_push", [])]
+    direction_rows = [[name, b["direction"], b["robots"], _pct(b["fall_rate"])]
+                      for name, res in results.items() for b in res.get("falls_by_push_direction", [])]
     ctx.sections.append(Section(
         "Robustness",
         f"{n} robots per scenario, {d.robustness:g} s, unless the row says otherwise; speed and heading after "
@@ -635,7 +640,9 @@ def robustness_protocol(ctx: Context) -> dict:
         tables=[markdown_table(["scenario", "v*_x (m/s)", "survival", "v_x mean (m/s)", "v_x / v*_x",
                                 "v_x abs. error (m/s)", "heading change (deg)", "robots x time", "changes"], rows)]
         + ([markdown_table(["scenario (one push per robot)", "push size \\|dv_xy\\| (m/s)", "robots", "falls"],
-                           push_rows)] if push_rows else [])))
+                           push_rows)] if push_rows else [])
+        + ([markdown_table(["scenario (one push per robot)", "push towards (trunk frame, 90 deg sectors)",
+                            "robots", "falls"], direction_rows)] if direction_rows else [])))
     return results
 
 

@@ -312,6 +312,19 @@ def test_falls_by_push_bins_by_hand():
         m.falls_by_push(dv[:, :1], fell)
 
 
+def test_falls_by_push_direction_in_the_trunk_frame_by_hand():
+    # robots 0-3 face +y (heading 90 deg): +y is ahead, -x their left, +x their right
+    dv = np.array([[0.0, 1.0], [-1.0, 0.2], [1.0, -0.3], [0.1, -1.0], [1.0, 0.1], [-0.5, -1.2]])
+    heading = np.array([np.pi / 2] * 4 + [0.0, np.pi])  # robot 5 faces -x: -y is its left
+    fell = np.array([False, True, True, False, True, True])
+    out = m.falls_by_push_direction(dv, heading, fell)
+    assert [b["direction"] for b in out] == ["forward", "left", "backward", "right"]
+    assert [b["robots"] for b in out] == [2, 2, 1, 1]
+    assert [b["fall_rate"] for b in out] == [0.5, 1.0, 0.0, 1.0]
+    with pytest.raises(ValueError, match="heading and fell"):
+        m.falls_by_push_direction(dv, heading[:2], fell)
+
+
 def test_cost_of_transport_by_hand():
     # robot 0: P/(mg) 0.5 then 1.5 m/s at 1 m/s -> 1.0; robot 1: its second sample invalid -> 0.2 / 0.5
     power = np.array([[0.5, 0.2], [1.5, 9.0]])

@@ -255,9 +255,13 @@ def test_a_single_push_run_reports_falls_by_push_size(checkpoint, tmp_path, caps
     assert falls == pytest.approx(6 * (1.0 - m["pushes"]["survival_rate"]))
     lo, hi = m["pushes"]["survival_ci95"]  # the 95 % interval over the 6 robots holds the rate
     assert 0.0 <= lo <= m["pushes"]["survival_rate"] <= hi <= 1.0 and hi - lo > 0.2
+    directions = m["pushes"]["falls_by_push_direction"]
+    assert [d["direction"] for d in directions] == ["forward", "left", "backward", "right"]
+    assert sum(d["robots"] for d in directions) == 6
+    assert sum(d["robots"] * d["fall_rate"] for d in directions if d["robots"]) == pytest.approx(falls)
     assert "falls_by_push" not in m["nominal"]  # no push there
     report = (tmp_path / "report.md").read_text()
-    assert "push size" in report
+    assert "push size" in report and "push towards" in report
     # what each scenario achieved, not survival alone: speed, its fraction of the command, heading change
     for res in m.values():
         assert res["speed_ratio"] == pytest.approx(res["mean_velocity"] / res["vx_command"])

@@ -61,6 +61,9 @@ def test_pushes_fire_at_their_interval_with_bounded_magnitude():
         assert fired == (step % 5 == 0), step
         if fired:
             pushes.append(env.task.last_push.copy())
+            # the trunk's heading at the push is recorded with it (the spawn yaw is uniform, so they differ)
+            np.testing.assert_array_equal(env.task.last_push_heading, env.task.heading())
+            assert np.ptp(env.task.last_push_heading) > 1.0
     pushes = np.concatenate(pushes)
     assert np.abs(pushes).max() <= 0.6 and np.abs(pushes).max() > 0.3
     env.task.set_push(interval_s=0.0)

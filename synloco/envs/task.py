@@ -170,6 +170,7 @@ class Go1Task:
         self.terminated, self.truncated = np.zeros(n, bool), np.zeros(n, bool)
         self.unstable = np.zeros(n, bool)
         self.last_push = np.zeros((n, 2))  # the latest push's dv_xy [m/s], for diagnostics
+        self.last_push_heading = z()  # the trunk's heading at that push [rad]
         # the floor's height gradient under each robot: the ground's height at xy is ground_grad . xy [m]
         self.ground_grad = np.tile(ground_gradient(model_cfg), (n, 1))
         self.floor_mocap = int(m.body("floor").mocapid[0]) if model_cfg.ground == "tilted" else None
@@ -181,9 +182,9 @@ class Go1Task:
     _STATE = ("commands", "filtered", "last_action", "prev_action", "q_base", "q_target",
               "last_joint_vel", "joint_acc", "air_time", "last_contact", "step_count",
               "terminated", "truncated", "unstable", "last_push", "push_offset", "ground_grad",
-              "heading_mode", "heading_target")
+              "heading_mode", "heading_target", "last_push_heading")
     # added later: a checkpoint without one resumes with this value (ground_grad: as constructed)
-    _STATE_SINCE = {"push_offset": 0, "heading_mode": False, "heading_target": 0.0}
+    _STATE_SINCE = {"push_offset": 0, "heading_mode": False, "heading_target": 0.0, "last_push_heading": 0.0}
 
     def state_dict(self) -> dict:
         """Everything that evolves (arrays, features, RNG, push settings), for exact resume."""
@@ -343,6 +344,7 @@ class Go1Task:
             dv = self.rng.uniform(-self.push_max_vel, self.push_max_vel, (len(ids), 2))
             self.backend.qvel[ids, 0:2] += dv  # world-frame trunk velocity
             self.last_push[ids] = dv
+            self.last_push_heading[ids] = self.heading(ids)
             self.backend.forward(ids)
 
     # ---- features (the key contract) ------------------------------------------

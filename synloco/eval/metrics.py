@@ -657,6 +657,31 @@ def falls_by_push(push_dv, fell, bins=PUSH_BINS) -> list[dict]:
     return out
 
 
+PUSH_DIRECTIONS = ("forward", "left", "backward", "right")  # 90 deg sectors of the push, centred on each
+
+
+def falls_by_push_direction(push_dv, heading, fell) -> list[dict]:
+    """Fall rate per direction of the push in the trunk's heading frame (one push per robot):
+    [{direction, robots, fall_rate}], ``forward`` within 45 deg of the heading, ``left`` 45-135 deg
+    counter-clockwise of it, and so on.
+
+    ``push_dv`` (N, 2) world-frame dv_xy [m/s], ``heading`` (N,) the trunk's yaw at the push [rad],
+    ``fell`` (N,) bool; an empty sector has fall_rate nan.
+    """
+    dv, yaw, fell = np.asarray(push_dv, float), np.asarray(heading, float), np.asarray(fell, bool)
+    if dv.ndim != 2 or dv.shape[1] != 2 or yaw.shape != dv.shape[:1] or fell.shape != dv.shape[:1]:
+        raise ValueError(f"push_dv must be (N, 2), heading and fell (N,), got {dv.shape}, {yaw.shape} "
+                         f"and {fell.shape}")
+    angle = np.angle(np.exp(1j * (np.arctan2(dv[:, 1], dv[:, 0]) - yaw)))  # (-pi, pi], 0 = straight ahead
+    sector = np.floor((angle + np.pi / 4) / (np.pi / 2)).astype(int) % 4
+    out = []
+    for k, name in enumerate(PUSH_DIRECTIONS):
+        m = sector == k
+        out.append({"direction": name, "robots": int(m.sum()),
+                    "fall_rate": float(fell[m].mean()) if m.any() else float("nan")})
+    return out
+
+
 def ramp_command(t, ramp_s: float, hold_s: float = 1.0, v_max: float = 1.0) -> np.ndarray:
     """Forward command [m/s] at times ``t`` [s] of the paper's tracking test (SYNLOCO Sec. V).
 
