@@ -77,6 +77,10 @@ class PPOConfig:
     # float32, bfloat16 (float32 weights, gradients and outputs; several times faster on CPUs with AMX),
     # or auto: bfloat16 where the CPU multiplies it in hardware, else float32 (a run records which)
     precision: str = "auto"
+    # weight of a mirror loss on the actor (train.symmetry_loss: its mean on the left-right mirrored
+    # input against the mirror of its mean, synloco.modules.symmetry); 0: the paper's PPO, which has none.
+    # train/asymmetry logs that gap whatever the weight.
+    symmetry_coef: float = 0.0
 
 
 @dataclass
@@ -182,6 +186,8 @@ def validate(cfg) -> None:
     if cfg.algo.get("precision", "float32") not in PRECISION_CHOICES:
         raise ValueError(f"Unknown algo.precision {cfg.algo.get('precision')!r}; "
                          f"valid choices: {list(PRECISION_CHOICES)}")
+    if not cfg.algo.get("symmetry_coef", 0.0) >= 0:
+        raise ValueError(f"algo.symmetry_coef must be >= 0 (0: no mirror loss), got {cfg.algo.get('symmetry_coef')!r}")
     clip = cfg.algo.get("value_clip")
     if clip is not None and not clip > 0:
         raise ValueError(f"algo.value_clip must be > 0 or null, got {clip!r}")

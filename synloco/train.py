@@ -42,8 +42,9 @@ from synloco.envs.batched import Go1Env
 from synloco.guards import check_update
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.planner import GaitPlanner, load_planner
-from synloco.modules.policy import (GaussianHead, input_layout, make_actor_critic, resolve_precision,
-                                     set_precision)
+from synloco.modules.policy import (POLICY_INPUT, GaussianHead, input_layout, make_actor_critic,
+                                     resolve_precision, set_precision)
+from synloco.modules.symmetry import action_mirror, input_mirror
 from synloco.recipe import Recipe, Running
 from synloco.rewards import RewardComposer, make_reward_transform
 from synloco.rundir import METRICS, claim_run_dir, logged_rows, resumes_last, start_run_files
@@ -166,6 +167,16 @@ class PPOLoss(ClipPPOLoss):
         losses.set("loc", normal.loc.detach())
         losses.set("scale", normal.scale.detach())
         return losses
+
+
+def symmetry_loss(head: GaussianHead, x: torch.Tensor, input_mirror: torch.Tensor,
+                  action_mirror: torch.Tensor) -> torch.Tensor:
+    """Mean squared gap between the actor's mean on the mirrored input and the mirror of its mean on
+    the input (``synloco.modules.symmetry``): 0 for a left-right symmetric policy. The target is
+    detached, as in rsl_rl's mirror loss, so only the mirrored side moves."""
+    with torch.no_grad():
+        target = head(x)[0] @ action_mirror.T
+    return ((head(x @ input_mirror.T)[0] - target) ** 2).mean()
 
 
 def make_loss(actor, critic, algo) -> PPOLoss:
@@ -390,6 +401,8 @@ def train(cfg: DictConfig) -> dict:
         print(f"networks from {cfg.init_from}" + (f"; zero weights for the new inputs of {padded}" if padded else ""))
     head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
     cap_std(head, algo.noise_std_max)  # before the first collection (a resumed run may start above the cap)
+    mirror_in = input_mirror(input_layout(policy_config(cfg.policy), planner is not None)["actor"])
+    mirror_act = action_mirror()
 
     frames_per_batch = algo.num_envs * algo.steps_per_env
     remaining = algo.iterations - start_iter
@@ -438,11 +451,14 @@ def train(cfg: DictConfig) -> dict:
         t0 = time.perf_counter()
         stats = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "kl": 0.0, "lr_mean": 0.0}
         n_updates = 0
+        symmetry_coef = algo.get("symmetry_coef", 0.0)
         for _ in range(algo.epochs):
             for idx in torch.randperm(frames_per_batch).split(minibatch):
                 mb = flat[idx]
                 losses = loss_module(mb)
                 loss = losses["loss_objective"] + losses["loss_critic"] + losses["loss_entropy"]
+                if symmetry_coef > 0:
+                    loss = loss + symmetry_coef * symmetry_loss(head, mb[POLICY_INPUT], mirror_in, mirror_act)
                 optim.zero_grad()
                 loss.backward()
                 clip_gradients(actor, critic, algo)
@@ -459,6 +475,8 @@ def train(cfg: DictConfig) -> dict:
                 stats["kl"] += kl
                 stats["lr_mean"] += lr  # the lr each step used (train/lr is the last one)
                 n_updates += 1
+        with torch.no_grad():  # how far from left-right symmetric the updated actor is, on the last mini-batch
+            stats["asymmetry"] = float(symmetry_loss(head, mb[POLICY_INPUT], mirror_in, mirror_act)) * n_updates
         t_update = time.perf_counter() - t0
         check_update(stats, loss_module, it)  # before anything of a diverged update is logged or saved
         collector.update_policy_weights_()

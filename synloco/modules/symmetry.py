@@ -1,0 +1,73 @@
+"""The Go1's left-right mirror symmetry on the networks' inputs and the actions (an extension, not in the paper).
+
+Mirrored in the trunk's sagittal plane (x forward, z up; y flips), a robot state is again a
+state of the same robot, and a symmetric policy answers the mirrored input with the mirrored
+action. Each map is a signed permutation matrix ``S`` (``x_mirror = x @ S.T``, ``S @ S = I``):
+
+- commands (v*_x, v*_y, w*_z) -> (v*_x, -v*_y, -w*_z); a body-frame velocity (v_x, v_y, v_z)
+  -> (v_x, -v_y, v_z); an angular velocity (w_x, w_y, w_z) -> (-w_x, w_y, -w_z); gravity in the
+  body frame (g_x, g_y, g_z) -> (g_x, -g_y, g_z);
+- joints, joint velocities, actions and the planner's joint targets: each leg takes its mirror
+  leg's values, the hip (abduction) with its sign flipped (``kinematics.mirror_matrix``; the default
+  pose holds the hips at 0, so angles relative to it mirror the same way); per-foot values
+  (contact, air time) swap legs;
+- the planner's oscillator state o -> -o: half a period on along its limit cycle, where a
+  symmetric trot's left legs play its right legs' mirror image (``CPGNetwork.symmetrise``;
+  exact for ``planner.symmetric``).
+
+``algo.symmetry_coef`` trains the actor towards ``mu(S x) = M mu(x)`` (``train.symmetry_loss``).
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import torch
+
+from synloco import keys as K
+from synloco.modules.kinematics import MIRROR_LEGS, mirror_matrix
+
+_COMMANDS = (1.0, -1.0, -1.0)
+_LINEAR = (1.0, -1.0, 1.0)  # a velocity in the body frame; gravity in the body frame too
+_ANGULAR = (-1.0, 1.0, -1.0)
+
+
+def _diag(signs: Sequence[float]) -> torch.Tensor:
+    return torch.diag(torch.tensor(signs, dtype=torch.float32))
+
+
+def _legs() -> torch.Tensor:
+    """(4, 4) per-foot values of the mirror legs."""
+    return torch.eye(4)[list(MIRROR_LEGS)]
+
+
+def observation_mirror() -> torch.Tensor:
+    """(49, 49) on the env's observation (``Go1Task.observation``): commands, angular velocity,
+    gravity, joint positions, joint velocities, foot contacts, last action."""
+    joints = mirror_matrix()
+    return torch.block_diag(_diag(_COMMANDS), _diag(_ANGULAR), _diag(_LINEAR), joints, joints, _legs(), joints)
+
+
+#: each input block the networks can see (synloco.modules.policy.input_layout) -> its mirror
+BLOCKS = {
+    K.OBSERVATION: observation_mirror,
+    "oscillator": lambda: -torch.eye(2),
+    "q_cpg": mirror_matrix,
+    K.BASE_LIN_VEL: lambda: _diag(_LINEAR),
+    K.LEG_VELOCITY: lambda: _diag(_LINEAR),
+    K.BASE_HEIGHT: lambda: torch.eye(1),
+    K.FOOT_AIR_TIME: _legs,
+}
+
+
+def input_mirror(blocks: Sequence[str]) -> torch.Tensor:
+    """(D, D) on an input made of ``blocks`` in this order (``input_layout(...)["actor"]``)."""
+    bad = [b for b in blocks if b not in BLOCKS]
+    if bad:
+        raise ValueError(f"no mirror image known for the input block(s) {bad}; valid blocks: {sorted(BLOCKS)}")
+    return torch.block_diag(*(BLOCKS[b]() for b in blocks))
+
+
+def action_mirror() -> torch.Tensor:
+    """(12, 12) on the actions (joint offsets from the planner's or the default pose)."""
+    return mirror_matrix()
