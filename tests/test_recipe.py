@@ -333,6 +333,14 @@ def test_a_phase_moves_the_learning_rate_bounds_from_its_first_step(tmp_path):
     assert (hist[2]["train/lr_mean"], hist[2]["train/algo.lr_max"]) == (pytest.approx(2e-6), 2e-6)
 
 
+def test_a_phase_turns_the_mirror_loss_on(tmp_path):
+    """algo.symmetry_coef from a phase on: the actor's asymmetry falls where it rose without it."""
+    phases = [{"name": "mirror", "at_iteration": 3, "set": {"algo.symmetry_coef": 100.0}}]
+    hist = _history(_cfg(*TINY, "algo.iterations=4", "algo.epochs=4", f"run_dir={tmp_path}", phases=phases))
+    assert [h["train/algo.symmetry_coef"] for h in hist] == [0.0, 0.0, 100.0, 100.0]
+    assert hist[3]["train/asymmetry"] < 0.2 * hist[1]["train/asymmetry"]
+
+
 # ---------------------------------------------------------------------------
 # resume
 # ---------------------------------------------------------------------------
