@@ -103,9 +103,20 @@ class RslRlGo1Env(VecEnv):
         return self._obs, nxt["reward"].reshape(-1), done, {"time_outs": time_outs}
 
 
+#: synloco's PPO options that rsl_rl's loop has no counterpart for -> the value that turns each off
+NOT_IN_RSL_RL = {"noise_std_max": None, "symmetry_coef": 0.0}
+
+
 def rsl_rl_config(cfg: DictConfig) -> dict:
-    """rsl_rl's runner config with synloco's PPO settings (``cfg.algo``) and network sizes (``cfg.policy``)."""
+    """rsl_rl's runner config with synloco's PPO settings (``cfg.algo``) and network sizes (``cfg.policy``).
+
+    Refuses an option of synloco's loop that rsl_rl's would silently leave out (:data:`NOT_IN_RSL_RL`).
+    """
     a, p = cfg.algo, policy_config(cfg.policy)
+    for key, off in NOT_IN_RSL_RL.items():
+        if a.get(key, off) != off:
+            raise ValueError(f"algo.{key}={a.get(key)!r} has no counterpart in rsl_rl's loop, so only synloco's "
+                             f"would train with it; set it to {off!r} to compare the two loops")
     model = {"class_name": "MLPModel", "activation": p.activation, "obs_normalization": False}
     return {
         "num_steps_per_env": int(a.steps_per_env),
