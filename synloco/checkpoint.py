@@ -111,8 +111,8 @@ def remove_partial_writes(run_dir) -> list[Path]:
     return stale
 
 
-def read_checkpoint(path) -> dict:
-    """The raw checkpoint dict, or a ``CheckpointError`` saying why it can't be read."""
+def read_checkpoint(path, fmt: str = FORMAT, kind: str = "a synloco training checkpoint") -> dict:
+    """The raw checkpoint dict of format ``fmt``, or a ``CheckpointError`` saying why it can't be read."""
     path = Path(path)
     if path.is_dir():
         inside = sorted(p.name for p in path.glob("checkpoint*.pt*"))
@@ -129,8 +129,8 @@ def read_checkpoint(path) -> dict:
             data = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as e:  # truncated file, not a torch file, unsafe pickle
         raise CheckpointError(f"checkpoint {str(path)!r} is corrupt or not a synloco checkpoint: {e}") from e
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise CheckpointError(f"{str(path)!r} is not a synloco training checkpoint (format {FORMAT!r})")
+    if not isinstance(data, dict) or data.get("format") != fmt:
+        raise CheckpointError(f"{str(path)!r} is not {kind} (format {fmt!r})")
     return data
 
 

@@ -476,7 +476,7 @@ def train(cfg: DictConfig) -> dict:
                 stats["lr_mean"] += lr  # the lr each step used (train/lr is the last one)
                 n_updates += 1
         with torch.no_grad():  # how far from left-right symmetric the updated actor is, on the last mini-batch
-            stats["asymmetry"] = float(symmetry_loss(head, mb[POLICY_INPUT], mirror_in, mirror_act)) * n_updates
+            asymmetry = float(symmetry_loss(head, mb[POLICY_INPUT], mirror_in, mirror_act))
         t_update = time.perf_counter() - t0
         check_update(stats, loss_module, it)  # before anything of a diverged update is logged or saved
         collector.update_policy_weights_()
@@ -487,7 +487,7 @@ def train(cfg: DictConfig) -> dict:
             env.base_env.task.set_push(curriculum.interval_s, curriculum.max_vel)
         metrics.update({f"train/{k}": v / n_updates for k, v in stats.items()})
         metrics.update({
-            "train/lr": lr, "train/action_std": float(head.log_std.detach().exp().mean()),
+            "train/lr": lr, "train/action_std": float(head.log_std.detach().exp().mean()), "train/asymmetry": asymmetry,
             "train/curriculum_level": curriculum.level,  # the pushes in force (the curriculum's when it is on)
             "train/push_interval_s": env.base_env.task.push_steps * env.base_env.task.dt,
             "train/push_max_vel": env.base_env.task.push_max_vel, "time/collect_fps": frames_per_batch / t_collect,

@@ -34,7 +34,7 @@ except ImportError as e:  # pragma: no cover - exercised only without the extra
     raise ImportError("synloco.peers.rsl_rl needs rsl-rl-lib: pip install -e '.[peer]'") from e
 
 from synloco import keys as K
-from synloco.checkpoint import CheckpointError, pack_env_state, save_atomically, unpack_env_state
+from synloco.checkpoint import CheckpointError, pack_env_state, read_checkpoint, save_atomically, unpack_env_state
 from synloco.config import policy_config
 from synloco.modules.policy import CRITIC_INPUT, POLICY_INPUT, PolicyInput, critic_extra
 
@@ -146,17 +146,7 @@ def save_state(path, cfg: DictConfig, alg, vec: RslRlGo1Env, history: list[dict]
 
 def load_state(path, cfg: DictConfig) -> dict:
     """Read a :func:`save_state` file and check it fits ``cfg`` (experiment, seed, robots), or say what differs."""
-    path = Path(path)
-    if not path.is_file():
-        raise CheckpointError(f"rsl_rl checkpoint {str(path)!r} does not exist")
-    try:
-        data = torch.load(path, map_location="cpu", weights_only=True)
-    except Exception as e:  # truncated, not a torch file, unsafe pickle
-        raise CheckpointError(f"rsl_rl checkpoint {str(path)!r} is corrupt: {e}") from e
-    if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise CheckpointError(f"{str(path)!r} is not a checkpoint of synloco.peers.rsl_rl.train_rsl_rl (format "
-                              f"{FORMAT!r}); a synloco training checkpoint resumes with python -m synloco.train "
-                              "resume=...")
+    data = read_checkpoint(path, FORMAT, "a checkpoint of synloco.peers.rsl_rl.train_rsl_rl")
     for key, want in (("experiment", str(cfg.name)), ("seed", int(cfg.seed)), ("num_envs", int(cfg.algo.num_envs))):
         if data[key] != want:
             raise CheckpointError(f"rsl_rl checkpoint {str(path)!r} has {key} {data[key]!r}; the config asks for "
