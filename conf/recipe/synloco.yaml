@@ -2,8 +2,9 @@
 # From random actor weights, in one run at the default batch (algo=ppo_paper): the commands a user drives
 # with, then, once the policy follows v*_x, the exploration noise narrows in two steps, the gait readings
 # and pushes at every gait phase come in, the velocity reward sharpens and a share of the episodes walk on
-# slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/feet_clearance/
-# has what seed 0 reached with it, yaw_weight/ the same without the clearance cost, stance_floor/ also with the
+# slopes. Each trigger is a measured threshold, so a slower seed changes phase later. results/recipe/symmetry/
+# has what seeds 0 and 1 reached with it, feet_clearance/ and seed1/ the same without the mirror loss, yaw_weight/
+# also without the clearance cost, stance_floor/ also with the
 # paper's yaw weight, results/recipe/ also without reward.foot_position_floor, and paper_commands/ its
 # flat-ground version on the paper's commands.
 #   python -m synloco.train recipe=synloco
@@ -80,6 +81,12 @@ recipe:
         # from 32-44 to 8-18 deg and on the downhill from 15-27 to 4-6 deg, falls under menagerie 16.4 ->
         # 12.1 %; the roll std at 1 m/s rose from 1.9 to 2.2 deg under fast (results/recipe/feet_clearance/)
         reward.terms.feet_clearance: -1.0
+        # a mirror loss on the actor (|mu(S x) - M mu(x)|^2, synloco.modules.symmetry): seed 1's falls after pushes
+        # towards its left 40-45 -> 12-14 % (its right 0-7 -> 3-10 %), the diagonal correlation at 0.5 m/s
+        # 0.13-0.42 -> 0.51-0.71 on both seeds, joystick errors 0.095-0.108 / 0.086-0.089 m/s, 0.105-0.138 rad/s;
+        # at 0.25 m/s it overshoots more under fast (0.294-0.301 m/s) and seed 1 rolls 2.1-3.1 deg at 0.75-1 m/s
+        # (results/recipe/symmetry/)
+        algo.symmetry_coef: 1.0
     # the gait phase sets the slope back (seed 0: 0.72 -> 0.58, back at 0.70 60 iterations later)
     - name: sharp_tracking
       when: {metric: train/vx_command_slope, above: 0.65, for_iterations: 20}
