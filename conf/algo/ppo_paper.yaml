@@ -2,9 +2,9 @@
 # frames per iteration, 4 mini-batches of 24,576, 5 epochs, adaptive lr with desired KL 0.01, and
 # rsl_rl's loss details (advantages normalised over the batch, clipped value loss, gradient norm
 # clipped per network). Measured on 2 cores (results/learning_efficiency/): with this batch the
-# adaptive lr runs at 0.7-3.4e-3 as in legged_gym, the no-planner anchor passes 0.5 m/s of lin-vel error at 9.0 M env steps, and
-# an iteration runs about 6.8 k env frames/s; at 256 robots the lr sits at 1-2e-4 and neither this
-# loop nor rsl_rl's learns to walk to a command in 1.8 M steps.
+# adaptive lr runs at 0.7-3.4e-3 as in legged_gym, the no-planner anchor's lin-vel error passes 0.5 m/s
+# at 9.0 M env steps, and an iteration runs about 6.8 k env frames/s; at 256 robots the lr sits at 1-2e-4
+# and neither this loop nor rsl_rl's learns to walk to a command in 1.8 M steps.
 num_envs: 4096
 steps_per_env: 24
 num_minibatches: 4
