@@ -73,6 +73,9 @@ class PPOConfig:
     advantage_norm: str = "batch"
     value_clip: Optional[float] = 0.2
     grad_clip: str = "separate"
+    # the mini-batches of an iteration's epochs (train.minibatches): "reshuffle" draws a new permutation
+    # of the batch every epoch, "fixed" (rsl_rl's) one per iteration, the same mini-batches in every epoch
+    minibatch_order: str = "reshuffle"
     # the dtype of the networks' hidden layers in collection and update (synloco.modules.policy.MLP):
     # float32, bfloat16 (float32 weights, gradients and outputs; several times faster on CPUs with AMX),
     # or auto: bfloat16 where the CPU multiplies it in hardware, else float32 (a run records which)
@@ -180,7 +183,8 @@ def validate(cfg) -> None:
     cap = cfg.algo.get("noise_std_max")
     if cap is not None and not cap > 0:
         raise ValueError(f"algo.noise_std_max must be > 0 or null, got {cap!r}")
-    for key, choices in (("advantage_norm", ("batch", "minibatch", "none")), ("grad_clip", ("joint", "separate"))):
+    for key, choices in (("advantage_norm", ("batch", "minibatch", "none")), ("grad_clip", ("joint", "separate")),
+                         ("minibatch_order", ("reshuffle", "fixed"))):
         if cfg.algo.get(key, choices[0]) not in choices:
             raise ValueError(f"Unknown algo.{key} {cfg.algo.get(key)!r}; valid choices: {list(choices)}")
     if cfg.algo.get("precision", "float32") not in PRECISION_CHOICES:

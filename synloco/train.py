@@ -16,7 +16,7 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -200,6 +200,56 @@ def clip_gradients(actor, critic, algo) -> None:
     else:
         torch.nn.utils.clip_grad_norm_(actor.parameters(), algo.max_grad_norm)
         torch.nn.utils.clip_grad_norm_(critic_only_parameters(actor, critic), algo.max_grad_norm)
+
+
+def minibatches(frames: int, size: int, epochs: int, order: str = "reshuffle") -> Iterator[torch.Tensor]:
+    """The frame indices of an iteration's optimiser steps: ``epochs`` passes over ``frames`` frames in
+    mini-batches of ``size``. ``order`` "reshuffle" draws a new permutation every epoch; "fixed"
+    (rsl_rl's ``mini_batch_generator``) one, so every epoch takes the same mini-batches in the same order."""
+    perm = torch.randperm(frames)
+    for epoch in range(epochs):
+        if epoch and order == "reshuffle":
+            perm = torch.randperm(frames)
+        yield from perm.split(size)
+
+
+def ppo_update(flat: TensorDict, batches: Iterable[torch.Tensor], loss_module: PPOLoss, optim, actor, critic,
+               lr: float, algo, mirror: tuple[torch.Tensor, torch.Tensor]) -> tuple[float, dict, TensorDict]:
+    """One iteration's PPO update on ``flat`` (the batch with its advantages, one frame per row), one
+    optimiser step per index set of ``batches`` (:func:`minibatches`).
+
+    Each step: the loss (plus ``algo.symmetry_coef`` times the mirror loss, ``mirror`` = the input and
+    action mirror matrices), gradient clipping (:func:`clip_gradients`), the KL of the loss's own
+    distribution to the collecting one, and, with ``algo.adaptive_lr``, rsl_rl's lr rule
+    (:func:`adapt_lr`) for this very step. Returns the lr after the last step, the means over the steps
+    of the losses, the KL and the lr, and the last mini-batch.
+    """
+    head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
+    stats = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "kl": 0.0, "lr_mean": 0.0}
+    symmetry_coef = algo.get("symmetry_coef", 0.0)
+    mb, steps = None, 0
+    for steps, idx in enumerate(batches, start=1):
+        mb = flat[idx]
+        losses = loss_module(mb)
+        loss = losses["loss_objective"] + losses["loss_critic"] + losses["loss_entropy"]
+        if symmetry_coef > 0:
+            loss = loss + symmetry_coef * symmetry_loss(head, mb[POLICY_INPUT], *mirror)
+        optim.zero_grad()
+        loss.backward()
+        clip_gradients(actor, critic, algo)
+        with torch.no_grad():  # to the collecting policy, from the loss's own forward pass
+            kl = float(gaussian_kl(mb["loc"], mb["scale"], losses["loc"], losses["scale"]).mean())
+        if algo.adaptive_lr:
+            lr = adapt_lr(lr, kl, algo)
+            for g in optim.param_groups:
+                g["lr"] = lr
+        optim.step()
+        cap_std(head, algo.noise_std_max)
+        for k in ("loss_objective", "loss_critic", "loss_entropy"):
+            stats[k] += float(losses[k].detach())
+        stats["kl"] += kl
+        stats["lr_mean"] += lr  # the lr each step used (train/lr is the last one)
+    return lr, {k: v / max(steps, 1) for k, v in stats.items()}, mb
 
 
 def critic_only_parameters(actor, critic) -> list:
@@ -449,32 +499,8 @@ def train(cfg: DictConfig) -> dict:
         flat = data.exclude("next").reshape(-1)  # the loss reads no "next" entry: mini-batches leave them out
         # ---- PPO update -----------------------------------------------------
         t0 = time.perf_counter()
-        stats = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "kl": 0.0, "lr_mean": 0.0}
-        n_updates = 0
-        symmetry_coef = algo.get("symmetry_coef", 0.0)
-        for _ in range(algo.epochs):
-            for idx in torch.randperm(frames_per_batch).split(minibatch):
-                mb = flat[idx]
-                losses = loss_module(mb)
-                loss = losses["loss_objective"] + losses["loss_critic"] + losses["loss_entropy"]
-                if symmetry_coef > 0:
-                    loss = loss + symmetry_coef * symmetry_loss(head, mb[POLICY_INPUT], mirror_in, mirror_act)
-                optim.zero_grad()
-                loss.backward()
-                clip_gradients(actor, critic, algo)
-                with torch.no_grad():  # to the collecting policy, from the loss's own forward pass
-                    kl = float(gaussian_kl(mb["loc"], mb["scale"], losses["loc"], losses["scale"]).mean())
-                if algo.adaptive_lr:
-                    lr = adapt_lr(lr, kl, algo)
-                    for g in optim.param_groups:
-                        g["lr"] = lr
-                optim.step()
-                cap_std(head, algo.noise_std_max)
-                for k in ("loss_objective", "loss_critic", "loss_entropy"):
-                    stats[k] += float(losses[k].detach())
-                stats["kl"] += kl
-                stats["lr_mean"] += lr  # the lr each step used (train/lr is the last one)
-                n_updates += 1
+        batches = minibatches(frames_per_batch, minibatch, algo.epochs, algo.get("minibatch_order", "reshuffle"))
+        lr, stats, mb = ppo_update(flat, batches, loss_module, optim, actor, critic, lr, algo, (mirror_in, mirror_act))
         with torch.no_grad():  # how far from left-right symmetric the updated actor is, on the last mini-batch
             asymmetry = float(symmetry_loss(head, mb[POLICY_INPUT], mirror_in, mirror_act))
         t_update = time.perf_counter() - t0
@@ -485,7 +511,7 @@ def train(cfg: DictConfig) -> dict:
         metrics = iteration_metrics(data, term_names)
         if curriculum.update(metrics.get("reward/tracking_lin_vel", 0.0), recipe.config.curriculum):
             env.base_env.task.set_push(curriculum.interval_s, curriculum.max_vel)
-        metrics.update({f"train/{k}": v / n_updates for k, v in stats.items()})
+        metrics.update({f"train/{k}": v for k, v in stats.items()})
         metrics.update({
             "train/lr": lr, "train/action_std": float(head.log_std.detach().exp().mean()), "train/asymmetry": asymmetry,
             "train/curriculum_level": curriculum.level,  # the pushes in force (the curriculum's when it is on)

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
+from tensordict import TensorDict
 
 import synloco.train as T
 from synloco.checkpoint import CheckpointError
@@ -83,6 +84,78 @@ def test_one_rsl_rl_iteration_trains_and_logs_synlocos_metrics():
     for key in ("reward/tracking_lin_vel", "train/lin_vel_error", "train/lr", "train/lr_mean", "train/loss_critic"):
         assert torch.isfinite(torch.tensor(history[-1][key])), key
     assert history[-1]["train/lr"] != cfg.algo.lr  # the adaptive rule ran
+
+
+def test_synlocos_update_is_rsl_rls_on_the_same_batch():
+    """From the same weights, on one collected batch with its advantages, and with rsl_rl's mini-batch
+    order, synloco's PPO update (torchrl's ClipPPOLoss, synloco.train.ppo_update) and rsl_rl's
+    PPO.update take the same steps: the same lr at each, the same critic, and an actor within 0.1 %
+    of its change (synloco's std is a log-std parameter, rsl_rl's the std itself)."""
+    from rsl_rl.algorithms import PPO
+
+    cfg = _cfg("algo.epochs=3", "algo.minibatch_order=fixed", "algo.precision=float32")
+    algo = cfg.algo
+    torch.manual_seed(0)
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner)
+    policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
+    loss_module = T.make_loss(actor, critic, algo)
+    gae = T.GAE(gamma=algo.gamma, lmbda=algo.lmbda, value_network=critic, average_gae=False, deactivate_vmap=True)
+    data = next(iter(T.Collector(env, policy, frames_per_batch=64, total_frames=64)))
+    with torch.no_grad():
+        gae(data)
+        T.normalize_advantage(data)
+    flat = data.exclude("next").reshape(-1)
+    with torch.no_grad():
+        critic_input = critic(flat.clone())[CRITIC_INPUT]
+
+    vec = RslRlGo1Env(env, planner, policy_config(cfg.policy))
+    alg = PPO.construct_algorithm(vec.get_observations(), vec, rsl_rl_config(cfg), "cpu")
+    head = next(m for m in actor.modules() if isinstance(m, T.GaussianHead))
+    actor_ids = {id(p) for p in actor.parameters()}
+
+    def linears(module, skip=()):
+        return [m for m in module.modules() if isinstance(m, torch.nn.Linear) and id(m.weight) not in skip]
+
+    pairs = {"actor": list(zip(linears(head.net), linears(alg.actor))),
+             "critic": list(zip(linears(critic, actor_ids), linears(alg.critic)))}
+    with torch.no_grad():
+        for ours, theirs in pairs["actor"] + pairs["critic"]:
+            theirs.weight.copy_(ours.weight)
+            theirs.bias.copy_(ours.bias)
+        alg.actor.distribution.std_param.copy_(head.log_std.exp())
+    before = {k: [o.weight.detach().clone() for o, _ in v] for k, v in pairs.items()}
+
+    st = alg.storage  # the batch in rsl_rl's storage, frame for frame in synloco's order
+
+    def rows(x):
+        return x.reshape(st.num_transitions_per_env, st.num_envs, *x.shape[1:])
+
+    st.observations = TensorDict({"policy": rows(flat[POLICY_INPUT]), "critic": rows(critic_input)},
+                                 batch_size=[st.num_transitions_per_env, st.num_envs])
+    st.actions, st.values = rows(flat["action"]), rows(flat["state_value"])
+    st.returns, st.advantages = rows(flat["value_target"]), rows(flat["advantage"])
+    st.actions_log_prob = rows(flat["action_log_prob"].unsqueeze(-1))
+    st.distribution_params = (rows(flat["loc"]), rows(flat["scale"]))
+    lrs = {"rsl_rl": [], "synloco": []}
+    alg.optimizer.register_step_pre_hook(lambda opt, *_: lrs["rsl_rl"].append(opt.param_groups[0]["lr"]))
+    optim = torch.optim.Adam(loss_module.parameters(), lr=algo.lr)
+    optim.register_step_pre_hook(lambda opt, *_: lrs["synloco"].append(opt.param_groups[0]["lr"]))
+
+    torch.manual_seed(1)
+    alg.update()
+    torch.manual_seed(1)  # the same permutation
+    batches = T.minibatches(64, 64 // algo.num_minibatches, algo.epochs, algo.minibatch_order)
+    T.ppo_update(flat, batches, loss_module, optim, actor, critic, algo.lr, algo, (None, None))
+
+    assert len(lrs["synloco"]) == 6 and lrs["synloco"] == pytest.approx(lrs["rsl_rl"], rel=1e-12)
+    assert lrs["synloco"][-1] != algo.lr  # the rule moved it
+    for net, tol in (("actor", 1e-3), ("critic", 1e-5)):
+        for (ours, theirs), w0 in zip(pairs[net], before[net]):
+            moved = float((ours.weight.detach() - w0).abs().max())
+            assert moved > 1e-3, net
+            assert float((ours.weight - theirs.weight).detach().abs().max()) <= tol * moved, net
+    assert torch.allclose(head.log_std.exp(), alg.actor.distribution.std_param, rtol=1e-5)
 
 
 def _bench():

@@ -1,4 +1,5 @@
-"""The PPO update's options (synloco.train): the adaptive lr rule, advantage normalisation, gradient clipping."""
+"""The PPO update's options (synloco.train): the adaptive lr rule, advantage normalisation, gradient clipping,
+the mini-batch order."""
 
 from pathlib import Path
 
@@ -72,7 +73,22 @@ def test_shared_parameters_are_clipped_once():
     assert len(T.critic_only_parameters(actor, critic)) == 2  # the critic's own weight and bias
 
 
+def test_minibatch_orders_cover_the_batch_every_epoch_and_fixed_repeats_its_minibatches():
+    torch.manual_seed(0)
+    fixed = list(T.minibatches(10, 4, 3, "fixed"))  # 4 + 4 + 2 frames per epoch
+    torch.manual_seed(0)
+    reshuffled = list(T.minibatches(10, 4, 3, "reshuffle"))
+    for batches in (fixed, reshuffled):
+        assert [len(b) for b in batches] == [4, 4, 2] * 3
+        for e in range(3):
+            assert sorted(torch.cat(batches[3 * e:3 * e + 3]).tolist()) == list(range(10))
+    assert all(torch.equal(fixed[i], fixed[i % 3]) for i in range(9))
+    assert torch.equal(reshuffled[0], fixed[0])  # the first epoch draws the same permutation
+    assert not all(torch.equal(reshuffled[i], reshuffled[i % 3]) for i in range(9))
+
+
 @pytest.mark.parametrize("overrides", [
+    ["algo.minibatch_order=fixed"],
     ["algo.advantage_norm=batch", "algo.value_clip=0.2", "algo.grad_clip=separate"],
     ["algo.advantage_norm=none"],
 ])
@@ -83,7 +99,8 @@ def test_options_train(overrides, tmp_path):
         assert torch.isfinite(torch.tensor(hist[-1][key])), key
 
 
-@pytest.mark.parametrize("key, value", [("advantage_norm", "global"), ("grad_clip", "both"), ("value_clip", "0")])
+@pytest.mark.parametrize("key, value", [("advantage_norm", "global"), ("grad_clip", "both"), ("value_clip", "0"),
+                                        ("minibatch_order", "shuffled")])
 def test_bad_options_are_refused_naming_the_key(key, value, tmp_path):
     with pytest.raises(ValueError, match=f"algo.{key}"):
         T.train(_cfg(*TINY, f"algo.{key}={value}", f"run_dir={tmp_path}"))

@@ -23,4 +23,5 @@ noise_std_max: null  # cap on the action std (None: free, as rsl_rl)
 advantage_norm: batch
 value_clip: 0.2
 grad_clip: separate
+minibatch_order: reshuffle  # a new permutation every epoch (rsl_rl: fixed, one per iteration)
 precision: auto  # bfloat16 where the CPU multiplies it in hardware, else float32 (synloco.modules.policy.MLP)
