@@ -191,6 +191,15 @@ def make_loss(actor, critic, algo) -> PPOLoss:
                    normalize_advantage=algo.advantage_norm == "minibatch", clip_value=algo.value_clip)
 
 
+def make_gae(critic, algo) -> GAE:
+    """torchrl's ``GAE`` with the config's gamma and lambda, over the critic.
+
+    deactivate_vmap: the critic on the batch and on its "next" as two plain calls (torch.vmap over
+    the two is slower on CPU, the more so in bfloat16: 0.90 against 0.40 s at 98,304 frames).
+    """
+    return GAE(gamma=algo.gamma, lmbda=algo.lmbda, value_network=critic, average_gae=False, deactivate_vmap=True)
+
+
 def clip_gradients(actor, critic, algo) -> None:
     """Gradient-norm clipping to ``algo.max_grad_norm``: over both networks ("joint") or each on its own
     ("separate", rsl_rl's: the critic's large gradients then never shrink the actor's step)."""
@@ -434,9 +443,7 @@ def train(cfg: DictConfig) -> dict:
     for net in (actor, critic):  # the collector's policy holds the same actor
         set_precision(net, algo.get("precision", "float32"))
     loss_module = make_loss(actor, critic, algo)
-    # deactivate_vmap: the critic on the batch and on its "next" as two plain calls (torch.vmap over
-    # the two is slower on CPU, the more so in bfloat16: 0.90 against 0.40 s at 98,304 frames)
-    gae = GAE(gamma=algo.gamma, lmbda=algo.lmbda, value_network=critic, average_gae=False, deactivate_vmap=True)
+    gae = make_gae(critic, algo)
     optim = torch.optim.Adam(loss_module.parameters(), lr=algo.lr)
     lr = algo.lr
     curriculum = ImpulseCurriculum(cfg.curriculum.start_interval_s, cfg.curriculum.start_max_vel)

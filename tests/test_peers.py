@@ -100,7 +100,7 @@ def test_synlocos_update_is_rsl_rls_on_the_same_batch():
     env = T.make_env(cfg, planner)
     policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
     loss_module = T.make_loss(actor, critic, algo)
-    gae = T.GAE(gamma=algo.gamma, lmbda=algo.lmbda, value_network=critic, average_gae=False, deactivate_vmap=True)
+    gae = T.make_gae(critic, algo)
     data = next(iter(T.Collector(env, policy, frames_per_batch=64, total_frames=64)))
     with torch.no_grad():
         gae(data)
