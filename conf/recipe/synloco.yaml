@@ -87,6 +87,9 @@ recipe:
         # at 0.25 m/s it overshoots more under fast (0.294-0.301 m/s) and seed 1 rolls 2.1-3.1 deg at 0.75-1 m/s
         # (results/recipe/symmetry/)
         algo.symmetry_coef: 1.0
+        # reward.air_time_target stays 0.5: 0.3 here kept seed 0's rear feet down in 75-78 % of their planned
+        # swing at 0.5 m/s (48-50 %) and lost the trot at 0.25-0.5 m/s on both presets, though falls under fast
+        # dropped 7.4 -> 4.3 % (menagerie 9.8 -> 10.2 %) (results/recipe/air_time_target/)
     # the gait phase sets the slope back (seed 0: 0.72 -> 0.58, back at 0.70 60 iterations later)
     - name: sharp_tracking
       when: {metric: train/vx_command_slope, above: 0.65, for_iterations: 20}
