@@ -75,7 +75,7 @@ class PPOConfig:
     grad_clip: str = "separate"
     # the mini-batches of an iteration's epochs (train.minibatches): "reshuffle" draws a new permutation
     # of the batch every epoch, "fixed" (rsl_rl's) one per iteration, the same mini-batches in every epoch
-    minibatch_order: str = "reshuffle"
+    minibatch_order: str = "fixed"
     # the dtype of the networks' hidden layers in collection and update (synloco.modules.policy.MLP):
     # float32, bfloat16 (float32 weights, gradients and outputs; several times faster on CPUs with AMX),
     # or auto: bfloat16 where the CPU multiplies it in hardware, else float32 (a run records which)

@@ -88,7 +88,7 @@ def test_minibatch_orders_cover_the_batch_every_epoch_and_fixed_repeats_its_mini
 
 
 @pytest.mark.parametrize("overrides", [
-    ["algo.minibatch_order=fixed"],
+    ["algo.minibatch_order=reshuffle"],
     ["algo.advantage_norm=batch", "algo.value_clip=0.2", "algo.grad_clip=separate"],
     ["algo.advantage_norm=none"],
 ])
