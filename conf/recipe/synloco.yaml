@@ -105,6 +105,8 @@ recipe:
     # The pushes stay at the evaluation's 1.8 m/s: 2.2 m/s from here halved seed 0's falls under fast (7.4 ->
     # 3.5 %; menagerie 9.8 -> 7.8 %) but lost its trot at 0.5 m/s (1-3 of 8 robots) and rolled 2.1-2.6 deg at
     # 1 m/s (results/recipe/push_max_vel/).
+    # Over the last 60 iterations only (a phase at iteration 241) they left the falls at 7.4 / 12.9 % and
+    # lost the trot at 0.25 m/s (results/recipe/late_push/).
     # No later phase: 150 iterations of the non-foot termination and pushes every 2.5 s after this one left
     # seed 0's falls under the training push at 7.4 / 12.1 % (fast / menagerie; 7.8 / 12.1 % without) and
     # slowed it on the 10 deg uphill to 36 / 68 % of the command (58 / 96 %): results/recipe/recover/.
