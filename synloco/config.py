@@ -84,6 +84,9 @@ class PPOConfig:
     # input against the mirror of its mean, synloco.modules.symmetry); 0: the paper's PPO, which has none.
     # train/asymmetry logs that gap whatever the weight.
     symmetry_coef: float = 0.0
+    # rsl_rl's symmetry data augmentation: every PPO mini-batch also holds its frames' left-right mirror
+    # images (synloco.modules.symmetry.mirror_batch), so each update step sees twice the frames
+    augment_symmetry: bool = False
 
 
 @dataclass

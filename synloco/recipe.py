@@ -220,7 +220,7 @@ _KEYS: dict[str, tuple[Callable, ...]] = {
                                                "min_interval_s", "max_vel")},
     "algo.noise_std_max": (_noise_cap,),
     # the adaptive learning rate's rule and the mirror loss read them from the config in force at their next step
-    **{f"algo.{n}": () for n in ("desired_kl", "lr_min", "lr_max", "symmetry_coef")},
+    **{f"algo.{n}": () for n in ("desired_kl", "lr_min", "lr_max", "symmetry_coef", "augment_symmetry")},
     "algo.entropy_coef": (_entropy,),
     "planner.stance_width": (_stance_width, _reward),  # the swing-contact term's heights follow the planner
     "reward.only_positive": (_reward,),

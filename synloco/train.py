@@ -42,9 +42,9 @@ from synloco.envs.batched import Go1Env
 from synloco.guards import check_update
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.planner import GaitPlanner, load_planner
-from synloco.modules.policy import (POLICY_INPUT, GaussianHead, input_layout, make_actor_critic,
+from synloco.modules.policy import (POLICY_INPUT, GaussianHead, PlannerReadout, input_layout, make_actor_critic,
                                      resolve_precision, set_precision)
-from synloco.modules.symmetry import action_mirror, input_mirror
+from synloco.modules.symmetry import action_mirror, input_mirror, with_mirror
 from synloco.recipe import Recipe, Running
 from synloco.rewards import RewardComposer, make_reward_transform
 from synloco.rundir import METRICS, claim_run_dir, logged_rows, resumes_last, start_run_files
@@ -227,8 +227,9 @@ def ppo_update(flat: TensorDict, batches: Iterable[torch.Tensor], loss_module: P
     """One iteration's PPO update on ``flat`` (the batch with its advantages, one frame per row), one
     optimiser step per index set of ``batches`` (:func:`minibatches`).
 
-    Each step: the loss (plus ``algo.symmetry_coef`` times the mirror loss, ``mirror`` = the input and
-    action mirror matrices), gradient clipping (:func:`clip_gradients`), the KL of the loss's own
+    Each step: the loss (on the mini-batch and, with ``algo.augment_symmetry``, its mirror image,
+    ``synloco.modules.symmetry.with_mirror``; plus ``algo.symmetry_coef`` times the mirror loss,
+    ``mirror`` = the input and action mirror matrices), gradient clipping (:func:`clip_gradients`), the KL of the loss's own
     distribution to the collecting one, and, with ``algo.adaptive_lr``, rsl_rl's lr rule
     (:func:`adapt_lr`) for this very step. Returns the lr after the last step, the means over the steps
     of the losses, the KL and the lr, and the last mini-batch.
@@ -236,10 +237,15 @@ def ppo_update(flat: TensorDict, batches: Iterable[torch.Tensor], loss_module: P
     head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
     stats = {"loss_objective": 0.0, "loss_critic": 0.0, "loss_entropy": 0.0, "kl": 0.0, "lr_mean": 0.0}
     symmetry_coef = algo.get("symmetry_coef", 0.0)
+    augment = algo.get("augment_symmetry", False)
+    if augment:
+        readout = next((m for m in actor.modules() if isinstance(m, PlannerReadout)), None)
+        init_state = None if readout is None else readout.network.init_state
     mb, steps = None, 0
     for steps, idx in enumerate(batches, start=1):
         mb = flat[idx]
-        losses = loss_module(mb)
+        both = with_mirror(mb, init_state) if augment else mb
+        losses = loss_module(both)
         loss = losses["loss_objective"] + losses["loss_critic"] + losses["loss_entropy"]
         if symmetry_coef > 0:
             loss = loss + symmetry_coef * symmetry_loss(head, mb[POLICY_INPUT], *mirror)
@@ -247,7 +253,7 @@ def ppo_update(flat: TensorDict, batches: Iterable[torch.Tensor], loss_module: P
         loss.backward()
         clip_gradients(actor, critic, algo)
         with torch.no_grad():  # to the collecting policy, from the loss's own forward pass
-            kl = float(gaussian_kl(mb["loc"], mb["scale"], losses["loc"], losses["scale"]).mean())
+            kl = float(gaussian_kl(both["loc"], both["scale"], losses["loc"], losses["scale"]).mean())
         if algo.adaptive_lr:
             lr = adapt_lr(lr, kl, algo)
             for g in optim.param_groups:

@@ -71,7 +71,7 @@ def test_rsl_rl_config_carries_synlocos_ppo_settings():
     assert run["actor"]["hidden_dims"] == [512, 256, 128] and run["num_steps_per_env"] == 8
 
 
-@pytest.mark.parametrize("option", ["algo.noise_std_max=0.5", "algo.symmetry_coef=1.0"])
+@pytest.mark.parametrize("option", ["algo.noise_std_max=0.5", "algo.symmetry_coef=1.0", "algo.augment_symmetry=True"])
 def test_rsl_rl_config_refuses_what_rsl_rls_loop_would_leave_out(option):
     with pytest.raises(ValueError, match=f"{option}.*no counterpart in rsl_rl's loop"):
         rsl_rl_config(_cfg(option))

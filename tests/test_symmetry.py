@@ -1,5 +1,6 @@
 """The left-right mirror maps (synloco.modules.symmetry) on real Go1 physics, and the mirror loss (train.symmetry_loss)."""
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -111,3 +112,44 @@ def test_the_mirror_loss_makes_the_actor_more_symmetric(tmp_path):
 def test_a_negative_symmetry_coef_is_refused(tmp_path):
     with pytest.raises(ValueError, match="algo.symmetry_coef must be >= 0"):
         _train(f"run_dir={tmp_path}", "algo.symmetry_coef=-1")
+
+
+def test_a_mirrored_batch_gives_the_networks_the_mirror_of_their_inputs():
+    from synloco.config import policy_config
+    from synloco.modules.policy import CRITIC_INPUT, POLICY_INPUT, input_layout, make_actor_critic
+    from synloco.modules.symmetry import mirror_batch
+
+    with initialize_config_dir(config_dir=CONF, version_base=None):
+        cfg = compose("config", overrides=[*TINY, "planner.symmetric=true", "policy.critic_privileged=[base_lin_vel]"])
+    torch.manual_seed(0)
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner, num_envs=2)
+    policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
+    with torch.no_grad():
+        flat = env.rollout(6, policy).reshape(-1)  # its first frames start the planner (is_init)
+        assert flat[K.IS_INIT].any() and not flat[K.IS_INIT].all()
+        mirrored = mirror_batch(flat, planner.init_state)
+        orig, mirr = critic(actor(flat.clone())), critic(actor(mirrored.clone()))
+    layout = input_layout(policy_config(cfg.policy), True)
+    for key, blocks in ((POLICY_INPUT, layout["actor"]), (CRITIC_INPUT, layout["critic"])):
+        expected = orig[key] @ input_mirror(blocks).T
+        q_cpg = slice(49 + 2, 49 + 2 + 12)  # the symmetric planner's q(-o) = M q(o) to its RBF centres' pairing
+        torch.testing.assert_close(mirr[key][:, q_cpg], expected[:, q_cpg], atol=1e-3, rtol=0)
+        expected[:, q_cpg] = mirr[key][:, q_cpg]
+        torch.testing.assert_close(mirr[key], expected, atol=1e-6, rtol=1e-6)  # the rest exactly
+    m = action_mirror()
+    assert torch.equal(mirrored["action"], flat["action"] @ m.T)
+    assert torch.equal(mirrored["scale"], flat["scale"] @ m.abs().T)
+    twice = mirror_batch(mirrored, planner.init_state)
+    for key in (K.OBSERVATION, "base_lin_vel", "action", "loc", "scale"):
+        assert torch.equal(twice[key], flat[key]), key
+    for key in ("advantage", "value_target", "reward"):  # what the frame earned stays
+        if key in flat.keys():
+            assert torch.equal(mirrored[key], flat[key])
+
+
+def test_symmetry_augmentation_trains_and_evens_out_the_actor(tmp_path):
+    free = _train(f"run_dir={tmp_path / 'free'}")
+    augmented = _train(f"run_dir={tmp_path / 'augmented'}", "algo.augment_symmetry=true")
+    assert all(math.isfinite(h["train/loss_objective"]) for h in augmented)
+    assert augmented[-1]["train/asymmetry"] < 0.25 * free[-1]["train/asymmetry"]  # 0.004 against 0.098

@@ -15,7 +15,8 @@ action. Each map is a signed permutation matrix ``S`` (``x_mirror = x @ S.T``, `
   symmetric trot's left legs play its right legs' mirror image (``CPGNetwork.symmetrise``;
   exact for ``planner.symmetric``).
 
-``algo.symmetry_coef`` trains the actor towards ``mu(S x) = M mu(x)`` (``train.symmetry_loss``).
+``algo.symmetry_coef`` trains the actor towards ``mu(S x) = M mu(x)`` (``train.symmetry_loss``);
+``algo.augment_symmetry`` adds every frame's mirror image to the PPO batch (:func:`with_mirror`).
 """
 
 from __future__ import annotations
@@ -71,3 +72,42 @@ def input_mirror(blocks: Sequence[str]) -> torch.Tensor:
 def action_mirror() -> torch.Tensor:
     """(12, 12) on the actions (joint offsets from the planner's or the default pose)."""
     return mirror_matrix()
+
+
+#: what the actor and critic compute from the keys below: left out of a mirrored batch
+_DERIVED = (K.CPG_SIGNAL, K.Q_CPG, "policy_input", "critic_input")
+#: the env keys a network input block is read from (synloco.modules.policy.PolicyInput), mirrored by BLOCKS
+_RAW_KEYS = (K.OBSERVATION, K.BASE_LIN_VEL, K.LEG_VELOCITY, K.BASE_HEIGHT, K.FOOT_AIR_TIME)
+
+
+def mirror_batch(batch, init_state: torch.Tensor | None):
+    """The mirror image of a batch of collected frames (PPO's, one frame per row), for rsl_rl's symmetry
+    data augmentation: the same transitions seen from the mirrored robot.
+
+    The networks' inputs are mirrored where they are read from: the observation and the privileged keys
+    present (:data:`BLOCKS`), and the planner's state o -> -o (``init_state``, the planner's phase-0
+    state, stands in where ``is_init`` is set; None without a planner), from which the actor and critic
+    recompute the planner's signals. The action and the collecting distribution's mean mirror by
+    :func:`action_mirror`, its std by the same permutation. The advantage, the return and the action's
+    log-probability under the collecting policy stay (they are the original frame's: exact for a
+    symmetric policy, rsl_rl's reading). Returns a new TensorDict; ``batch`` is left as it is.
+    """
+    out = batch.clone(recurse=False).exclude(*_DERIVED)  # the networks recompute them from the mirrored keys
+    for key in _RAW_KEYS:
+        if key in batch.keys():
+            out.set(key, batch.get(key) @ BLOCKS[key]().to(batch.get(key).dtype).T)
+    if init_state is not None:
+        state = torch.where(batch.get(K.IS_INIT), init_state, batch.get(K.CPG_STATE))
+        out.set(K.CPG_STATE, -state)
+        out.set(K.IS_INIT, torch.zeros_like(batch.get(K.IS_INIT)))
+    m = action_mirror()
+    for key in ("action", "loc"):
+        out.set(key, batch.get(key) @ m.to(batch.get(key).dtype).T)
+    out.set("scale", batch.get("scale") @ m.abs().to(batch.get("scale").dtype).T)
+    return out
+
+
+def with_mirror(batch, init_state: torch.Tensor | None):
+    """``batch`` followed by its :func:`mirror_batch` (twice the rows), without the keys the networks compute
+    from the others (both halves get them anew from the loss's forward pass)."""
+    return torch.cat([batch.exclude(*_DERIVED), mirror_batch(batch, init_state)])

@@ -104,7 +104,7 @@ class RslRlGo1Env(VecEnv):
 
 
 #: synloco's PPO options that rsl_rl's loop has no counterpart for -> the value that turns each off
-NOT_IN_RSL_RL = {"noise_std_max": None, "symmetry_coef": 0.0}
+NOT_IN_RSL_RL = {"noise_std_max": None, "symmetry_coef": 0.0, "augment_symmetry": False}
 
 
 def rsl_rl_config(cfg: DictConfig) -> dict:
