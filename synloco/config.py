@@ -85,7 +85,7 @@ class PPOConfig:
     # train/asymmetry logs that gap whatever the weight.
     symmetry_coef: float = 0.0
     # rsl_rl's symmetry data augmentation: every PPO mini-batch also holds its frames' left-right mirror
-    # images (synloco.modules.symmetry.mirror_batch), so each update step sees twice the frames
+    # images (synloco.modules.symmetry.with_mirror), so each update step sees twice the frames
     augment_symmetry: bool = False
 
 

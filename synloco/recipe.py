@@ -219,7 +219,8 @@ _KEYS: dict[str, tuple[Callable, ...]] = {
     **{f"curriculum.{n}": (_pushes,) for n in ("enabled", "threshold", "interval_factor", "vel_step",
                                                "min_interval_s", "max_vel")},
     "algo.noise_std_max": (_noise_cap,),
-    # the adaptive learning rate's rule and the mirror loss read them from the config in force at their next step
+    # the adaptive learning rate's rule, the mirror loss and the augmentation read them from the config in force
+    # at their next step
     **{f"algo.{n}": () for n in ("desired_kl", "lr_min", "lr_max", "symmetry_coef", "augment_symmetry")},
     "algo.entropy_coef": (_entropy,),
     "planner.stance_width": (_stance_width, _reward),  # the swing-contact term's heights follow the planner

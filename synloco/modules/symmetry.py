@@ -27,6 +27,7 @@ import torch
 
 from synloco import keys as K
 from synloco.modules.kinematics import MIRROR_LEGS, mirror_matrix
+from synloco.modules.policy import CRITIC_INPUT, PLANNER_SIGNALS, POLICY_INPUT
 
 _COMMANDS = (1.0, -1.0, -1.0)
 _LINEAR = (1.0, -1.0, 1.0)  # a velocity in the body frame; gravity in the body frame too
@@ -74,10 +75,11 @@ def action_mirror() -> torch.Tensor:
     return mirror_matrix()
 
 
-#: what the actor and critic compute from the keys below: left out of a mirrored batch
-_DERIVED = (K.CPG_SIGNAL, K.Q_CPG, "policy_input", "critic_input")
-#: the env keys a network input block is read from (synloco.modules.policy.PolicyInput), mirrored by BLOCKS
-_RAW_KEYS = (K.OBSERVATION, K.BASE_LIN_VEL, K.LEG_VELOCITY, K.BASE_HEIGHT, K.FOOT_AIR_TIME)
+#: what the actor and critic compute from the collected keys: left out of a mirrored batch
+_DERIVED = (K.CPG_SIGNAL, K.Q_CPG, POLICY_INPUT, CRITIC_INPUT)
+#: the collected keys an input block is read as it is (synloco.modules.policy.PolicyInput); the planner's
+#: blocks are recomputed from its mirrored state
+_RAW_KEYS = tuple(k for k in BLOCKS if k not in PLANNER_SIGNALS)
 
 
 def mirror_batch(batch, init_state: torch.Tensor | None):
@@ -95,15 +97,16 @@ def mirror_batch(batch, init_state: torch.Tensor | None):
     out = batch.clone(recurse=False).exclude(*_DERIVED)  # the networks recompute them from the mirrored keys
     for key in _RAW_KEYS:
         if key in batch.keys():
-            out.set(key, batch.get(key) @ BLOCKS[key]().to(batch.get(key).dtype).T)
+            x = batch.get(key)
+            out.set(key, x @ BLOCKS[key]().to(x.dtype).T)
     if init_state is not None:
         state = torch.where(batch.get(K.IS_INIT), init_state, batch.get(K.CPG_STATE))
         out.set(K.CPG_STATE, -state)
         out.set(K.IS_INIT, torch.zeros_like(batch.get(K.IS_INIT)))
-    m = action_mirror()
+    m = action_mirror().to(batch.get("action").dtype)
     for key in ("action", "loc"):
-        out.set(key, batch.get(key) @ m.to(batch.get(key).dtype).T)
-    out.set("scale", batch.get("scale") @ m.abs().to(batch.get("scale").dtype).T)
+        out.set(key, batch.get(key) @ m.T)
+    out.set("scale", batch.get("scale") @ m.abs().T)
     return out
 
 
