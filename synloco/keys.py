@@ -33,6 +33,8 @@ FOOT_POS_DES_B = "foot_pos_des_b"  # (N, 4, 3) FK(JOINT_BASE), body frame [m]
 LEG_VELOCITY = "leg_velocity"  # (N, 3) trunk velocity estimated from the noisy joint readings, gyro and
 #   foot contacts by leg odometry (kinematics.leg_odometry), body frame [m/s]: what a robot can measure
 FOOT_COLLISIONS = "foot_collisions"  # (N, 1) number of foot-foot contacts
+PUSH_AGE = "push_age"  # (N, 1) time since the episode's latest trunk push [s]; PUSH_AGE_NONE before its first
+PUSH_AGE_NONE = 1000.0  # [s] the push age of an episode not pushed yet
 PHYSICS_UNSTABLE = "physics_unstable"  # (N, 1) bool, state blew up at this step
 TERMINATED = "terminated"  # (N, 1) bool, torchrl's done key: the episode ended by a fall (not the time limit)
 #   (the env terminates and resets that robot; it never emits NaN)

@@ -281,6 +281,26 @@ def test_swing_contact_counts_the_feet_down_in_their_planned_swing():
         R.SwingContact()
 
 
+def test_push_grace_zeroes_the_planner_terms_after_a_push():
+    """push_grace_s: for that long after a push the foot-position and swing-contact terms are 0, then their
+    full value again; a robot not pushed yet (PUSH_AGE_NONE) keeps it."""
+    planned = [[0.2, -0.125, -0.27], [0.2, 0.125, -0.27], [-0.2, -0.125, -0.27], [-0.2, 0.125, -0.27]]
+    stepped = [[x, y + 0.06, z] for x, y, z in planned]
+    full = 4 * math.exp(-0.06**2 / 0.002)
+    foot = R.FootPosition(foot_position_sigma=0.002, push_grace_s=0.5)
+    assert keys.PUSH_AGE in foot.in_keys and keys.PUSH_AGE not in R.FootPosition().in_keys
+    for age, expected in ((0.02, 0.0), (0.48, 0.0), (0.5, full), (keys.PUSH_AGE_NONE, full)):
+        td = data(foot_pos_b=stepped, foot_pos_des_b=planned, push_age=[age])
+        assert term_value(foot, td) == pytest.approx(expected, abs=1e-5), age
+    swing = R.SwingContact(swing_z=[-0.22, -0.22, -0.24, -0.24], push_grace_s=1.0)
+    high = [[0.2, -0.1, -0.20], [0.2, 0.1, -0.25], [-0.2, -0.1, -0.23], [-0.2, 0.1, -0.26]]
+    for age, expected in ((0.3, 0.0), (1.2, 2.0)):
+        td = data(foot_contact=[True] * 4, foot_pos_des_b=high, commands=[0.5, 0.0, 0.0], push_age=[age])
+        assert term_value(swing, td) == expected
+    with pytest.raises(ValueError, match="push_grace_s"):
+        R.FootPosition(push_grace_s=-1.0)
+
+
 def test_feet_clearance_by_hand():
     """|h - 0.08| sqrt(|v_xy|): a planted foot is free, a foot swept 2 cm over the floor at 0.25 m/s pays
     0.06 x 0.5; only the world-horizontal part of its velocity counts."""

@@ -70,6 +70,30 @@ def test_pushes_fire_at_their_interval_with_bounded_magnitude():
     assert env.task.push_steps == 0
 
 
+def test_push_age_counts_policy_periods_from_each_push():
+    """push_age: PUSH_AGE_NONE until the episode's first push, then one policy period (0.02 s) at the step
+    after it, growing by one each step until the next; restarted by a new episode, kept across a resume."""
+    env = Go1Env(num_envs=4, task=TaskConfig(push_interval_s=0.1, push_max_vel=0.6, push_jitter_s=0.0,
+                                             termination="trunk"), seed=2)
+    td = env.reset()
+    assert (td[K.PUSH_AGE] == K.PUSH_AGE_NONE).all()
+    ages = []
+    for _ in range(12):
+        td = env.step(td.set("action", torch.zeros(4, 12)))["next"]
+        assert not td["done"].any()
+        ages.append(td[K.PUSH_AGE][0, 0].item())
+    # pushes after steps 5 and 10: steps 1-5 read none, step 6 reads 0.02 s ... step 10 0.1 s, step 11 0.02 s
+    expected = [K.PUSH_AGE_NONE] * 5 + [0.02, 0.04, 0.06, 0.08, 0.10, 0.02, 0.04]
+    np.testing.assert_allclose(ages, expected, rtol=1e-5)
+    assert (td[K.PUSH_AGE] == td[K.PUSH_AGE][0]).all()
+    state = env.task.state_dict()
+    del state["arrays"]["push_step"], state["features"][K.PUSH_AGE]  # a checkpoint from before push_age
+    env.task.load_state_dict(state)
+    assert (env.task.features[K.PUSH_AGE] == K.PUSH_AGE_NONE).all()
+    env.task.reset(np.arange(4))
+    assert (env.task.features[K.PUSH_AGE] == K.PUSH_AGE_NONE).all()
+
+
 def test_push_jitter_shifts_each_episode_by_one_draw():
     """With push_jitter_s each robot's pushes come every interval from the episode start, shifted by one
     draw in [-jitter, +jitter] per episode: different robots at different steps (so at different gait

@@ -56,6 +56,9 @@ foot_position_floor: null
 # Extension (not in the paper): the weight in [0, 1] of the lateral part of the foot-position distance.
 # 1 = the paper's isotropic distance; 0 = a foot may step sideways (to catch a push) at no cost.
 foot_position_lateral_scale: 1.0
+# Extension (not in the paper): for this long after each trunk push [s] the planner's terms (foot_position,
+# swing_contact) are 0, so a pushed robot may step off the planned path to catch itself. 0 = always on.
+push_grace_s: 0.0
 # Extension (not in the paper; its term swing_contact is off unless added, e.g.
 # +reward.terms.swing_contact=-1.0, or a recipe phase): the feet's body-frame heights [m] (FR, FL, RR, RL) above which the
 # planner's foot is in swing. null = each foot's mid height over the planner's cycle (make_env).

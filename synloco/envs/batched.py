@@ -46,6 +46,7 @@ FEATURE_SPECS: dict[str, tuple[tuple[int, ...], torch.dtype]] = {
     K.FOOT_POS_DES_B: ((4, 3), torch.float32),
     K.LEG_VELOCITY: ((3,), torch.float32),
     K.FOOT_COLLISIONS: ((1,), torch.float32),
+    K.PUSH_AGE: ((1,), torch.float32),
     K.PHYSICS_UNSTABLE: ((1,), torch.bool),
 }
 

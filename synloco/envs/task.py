@@ -171,6 +171,7 @@ class Go1Task:
         self.unstable = np.zeros(n, bool)
         self.last_push = np.zeros((n, 2))  # the latest push's dv_xy [m/s], for diagnostics
         self.last_push_heading = z()  # the trunk's heading at that push [rad]
+        self.push_step = np.full(n, -1, np.int64)  # the step of this episode's latest push (-1: none yet)
         # the floor's height gradient under each robot: the ground's height at xy is ground_grad . xy [m]
         self.ground_grad = np.tile(ground_gradient(model_cfg), (n, 1))
         self.floor_mocap = int(m.body("floor").mocapid[0]) if model_cfg.ground == "tilted" else None
@@ -182,9 +183,10 @@ class Go1Task:
     _STATE = ("commands", "filtered", "last_action", "prev_action", "q_base", "q_target",
               "last_joint_vel", "joint_acc", "air_time", "last_contact", "step_count",
               "terminated", "truncated", "unstable", "last_push", "push_offset", "ground_grad",
-              "heading_mode", "heading_target", "last_push_heading")
+              "heading_mode", "heading_target", "last_push_heading", "push_step")
     # added later: a checkpoint without one resumes with this value (ground_grad: as constructed)
-    _STATE_SINCE = {"push_offset": 0, "heading_mode": False, "heading_target": 0.0, "last_push_heading": 0.0}
+    _STATE_SINCE = {"push_offset": 0, "heading_mode": False, "heading_target": 0.0, "last_push_heading": 0.0,
+                    "push_step": -1}
 
     def state_dict(self) -> dict:
         """Everything that evolves (arrays, features, RNG, push settings), for exact resume."""
@@ -199,6 +201,7 @@ class Go1Task:
             if k in arrays:
                 getattr(self, k)[...] = arrays[k]
         self.features = {k: np.array(v) for k, v in state["features"].items()}
+        self.features.setdefault(K.PUSH_AGE, self._push_age())
         self.rng.bit_generator.state = state["rng"]
         self.push_steps, self.push_max_vel = int(state["push_steps"]), float(state["push_max_vel"])
         self.num_unstable = int(state["num_unstable"])
@@ -249,6 +252,7 @@ class Go1Task:
         self.joint_acc[ids] = 0.0
         self.air_time[ids] = 0.0
         self.step_count[ids] = 0
+        self.push_step[ids] = -1
         if self.push_jitter_steps:  # drawn only when on, so runs without it keep their random stream
             self.push_offset[ids] = r.integers(-self.push_jitter_steps, self.push_jitter_steps + 1, k)
         self.terminated[ids] = self.truncated[ids] = self.unstable[ids] = False
@@ -345,6 +349,7 @@ class Go1Task:
             self.backend.qvel[ids, 0:2] += dv  # world-frame trunk velocity
             self.last_push[ids] = dv
             self.last_push_heading[ids] = self.heading(ids)
+            self.push_step[ids] = self.step_count[ids]
             self.backend.forward(ids)
 
     # ---- features (the key contract) ------------------------------------------
@@ -386,6 +391,7 @@ class Go1Task:
             K.FOOT_POS_DES_B: foot_positions(self.q_base),  # FK of the baseline (foot-end target)
             K.LEG_VELOCITY: self.leg_velocity,
             K.FOOT_COLLISIONS: b.sensordata[:, self.layout["foot_foot"]].sum(1, keepdims=True),
+            K.PUSH_AGE: self._push_age(),
             K.PHYSICS_UNSTABLE: self.unstable[:, None].copy(),
         }
         if first_ids is None or not self.features:
@@ -393,6 +399,12 @@ class Go1Task:
         else:
             for key, value in new.items():
                 self.features[key][first_ids] = value[first_ids]
+
+    def _push_age(self) -> np.ndarray:
+        """(N, 1) seconds since each episode's latest push (features are written before that step's push,
+        so the step after a push reads one policy period); K.PUSH_AGE_NONE before its first."""
+        age = (self.step_count - self.push_step) * self.dt
+        return np.where(self.push_step >= 0, age, K.PUSH_AGE_NONE)[:, None]
 
     def observation(self, ids: np.ndarray | None = None) -> np.ndarray:
         """(N, 49) policy input (rows ``ids`` only if given): docs/paper_readings.md Sec. 4 order, scales, noise."""

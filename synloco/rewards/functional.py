@@ -233,6 +233,11 @@ def set_stance_width(foot_pos_des: Tensor, side: Tensor, width: float) -> Tensor
     return torch.stack([foot_pos_des[..., 0], y, foot_pos_des[..., 2]], dim=-1)
 
 
+def push_grace(term: Tensor, push_age: Tensor, grace_s: float) -> Tensor:
+    """``term`` where the latest push lies at least ``grace_s`` back (``push_age`` (*B, 1) [s]), else 0."""
+    return torch.where(push_age >= grace_s, term, torch.zeros_like(term))
+
+
 def foot_position(
     foot_pos: Tensor, foot_pos_des: Tensor, sigma: float = 0.02, lateral_scale: float = 1.0
 ) -> Tensor:

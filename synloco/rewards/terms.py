@@ -39,6 +39,16 @@ from synloco.rewards.base import RewardTerm, check_number
 from synloco.rewards.registry import register_term
 
 
+def _grace(term: RewardTerm, push_grace_s: float, reads: list) -> float:
+    """The checked grace after a push [s]; a positive one adds ``push_age`` to the keys ``term`` reads."""
+    grace = check_number(term._owner(), "push_grace_s", push_grace_s)
+    if grace < 0.0:
+        raise ValueError(f"{term._owner()}: push_grace_s is a time after a push [s], >= 0; got {push_grace_s!r}")
+    if grace > 0.0:
+        reads.append(keys.PUSH_AGE)
+    return grace
+
+
 @register_term
 class TrackingLinVel(RewardTerm):
     """exp(-||v*_xy - v_xy||^2 / sigma), paper weight 1.
@@ -242,14 +252,16 @@ class SwingContact(RewardTerm):
             RL). ``synloco.train.make_env`` fills them from the planner
             (``CPGNetwork.swing_heights``) when the config leaves them null.
         air_time_min_command: gate on ||v*_xy|| [m/s], or None for no gate.
+        push_grace_s: for this long after a push [s] the term is 0 (:class:`FootPosition`).
     """
 
     name = "swing_contact"
 
-    def __init__(self, *, swing_z=None, air_time_min_command: float | None = 0.1):
+    def __init__(self, *, swing_z=None, air_time_min_command: float | None = 0.1, push_grace_s: float = 0.0):
         reads = [keys.FOOT_CONTACT, keys.FOOT_POS_DES_B]
         if air_time_min_command is not None:
             reads.append(keys.COMMANDS)
+        self.grace = _grace(self, push_grace_s, reads)
         super().__init__(reads=reads)
         if swing_z is None or len(swing_z) != 4:
             raise ValueError(f"{self._owner()}: swing_z must be 4 body-frame heights [m] (FR, FL, RR, RL), got "
@@ -261,8 +273,10 @@ class SwingContact(RewardTerm):
             else check_number(self._owner(), "air_time_min_command", air_time_min_command)
         )
 
-    def compute(self, foot_contact: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None) -> Tensor:
-        return F.swing_contact(foot_contact, foot_pos_des_b, self.swing_z, commands, self.min_command)
+    def compute(self, foot_contact: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None,
+                push_age: Tensor | None = None) -> Tensor:
+        term = F.swing_contact(foot_contact, foot_pos_des_b, self.swing_z, commands, self.min_command)
+        return term if push_age is None else F.push_grace(term, push_age, self.grace)
 
 
 @register_term
@@ -403,6 +417,9 @@ class FootPosition(RewardTerm):
             ``"twist"`` (each foot's velocity under v*_x, v*_y, w*_z).
         foot_position_floor: the lowest target foot-centre height in the body
             frame [m], or None for the planner's heights.
+        push_grace_s: for this long after a push [s] the term is 0, so a
+            pushed robot may step off the planned path to catch itself (an
+            extension; 0, the paper's, by default). It reads ``push_age``.
     """
 
     name = "foot_position"
@@ -411,10 +428,12 @@ class FootPosition(RewardTerm):
         self, *, foot_position_sigma: float = 0.02, foot_position_stride_speed: float | None = None,
         foot_position_width: float | None = None, foot_position_lateral_scale: float = 1.0,
         foot_position_stride: str = "forward", foot_position_floor: float | None = None,
+        push_grace_s: float = 0.0,
     ):
         reads = [keys.FOOT_POS_B, keys.FOOT_POS_DES_B]
         if foot_position_stride_speed is not None:
             reads.append(keys.COMMANDS)
+        self.grace = _grace(self, push_grace_s, reads)
         super().__init__(reads=reads)
         self.sigma = check_number(
             self._owner(), "foot_position_sigma", foot_position_sigma, positive=True
@@ -455,7 +474,8 @@ class FootPosition(RewardTerm):
         self._side = torch.tensor(LEG_SIGN_Y)  # (4,) right -1, left +1
 
     def compute(
-        self, foot_pos_b: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None
+        self, foot_pos_b: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None,
+        push_age: Tensor | None = None,
     ) -> Tensor:
         if self.width is not None:  # first: a twist stride moves the feet sideways of their stance
             foot_pos_des_b = F.set_stance_width(foot_pos_des_b, self._side.to(foot_pos_des_b), self.width)
@@ -466,4 +486,5 @@ class FootPosition(RewardTerm):
             foot_pos_des_b = self._scale_stride(foot_pos_des_b, commands, centre, self.stride_speed)
         if self.floor is not None:
             foot_pos_des_b = F.floor_feet(foot_pos_des_b, self.floor)
-        return F.foot_position(foot_pos_b, foot_pos_des_b, self.sigma, self.lateral_scale)
+        term = F.foot_position(foot_pos_b, foot_pos_des_b, self.sigma, self.lateral_scale)
+        return term if push_age is None else F.push_grace(term, push_age, self.grace)

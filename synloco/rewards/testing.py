@@ -53,6 +53,7 @@ _FLOAT_SHAPES = {
     keys.FOOT_POS_B: (NUM_FEET, 3),
     keys.FOOT_POS_DES_B: (NUM_FEET, 3),
     keys.FOOT_COLLISIONS: (1,),
+    keys.PUSH_AGE: (1,),
 }
 _BOOL_SHAPES = {
     keys.FOOT_CONTACT: (NUM_FEET,),
@@ -119,6 +120,7 @@ class KeyContractEnv(EnvBase):
             keys.FOOT_POS_B: foot_pos,  # [m]
             keys.FOOT_POS_DES_B: foot_pos + self._normal(NUM_FEET, 3, std=0.05),  # [m]
             keys.FOOT_COLLISIONS: torch.randint(0, 3, (*self.batch_size, 1), generator=self.rng).float(),
+            keys.PUSH_AGE: self._uniform(1, low=0.0, high=3.0),  # [s]
             keys.PHYSICS_UNSTABLE: torch.zeros(*self.batch_size, 1, dtype=torch.bool),
         }
         return TensorDict(values, batch_size=self.batch_size, device=self.device)
