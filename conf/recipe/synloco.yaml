@@ -87,6 +87,8 @@ recipe:
         # at 0.25 m/s it overshoots more under fast (0.294-0.301 m/s) and seed 1 rolls 2.1-3.1 deg at 0.75-1 m/s
         # (results/recipe/symmetry/)
         algo.symmetry_coef: 1.0
+        # reward.push_grace_s stays 0: both planner terms off for 1 s after each push raised seed 0's falls
+        # under the training push to 9.4 / 17.2 % (fast / menagerie; 7.4 / 13.3 %) (results/recipe/push_grace/)
         # reward.air_time_target stays 0.5: 0.3 here kept seed 0's rear feet down in 75-78 % of their planned
         # swing at 0.5 m/s (48-50 %) and lost the trot at 0.25-0.5 m/s on both presets, though falls under fast
         # dropped 7.4 -> 4.3 % (menagerie 9.8 -> 10.2 %) (results/recipe/air_time_target/)
