@@ -1,6 +1,6 @@
 """Training recipes (synloco.recipe, conf/recipe/): checked at construction, put in force on the running
-objects inside one run, logged, checkpointed and restored by resume=; the shipped recipe is the
-chain of resumed runs the shipped policy was trained with."""
+objects inside one run, logged, checkpointed and restored by resume=; the chain recipe is the
+chain of resumed runs synloco/assets/policy_chain.pt was trained with."""
 
 import math
 from pathlib import Path
@@ -445,9 +445,9 @@ def test_a_replay_is_refused_when_the_run_had_other_phases_in_force():
 
 
 # ---------------------------------------------------------------------------
-# the shipped recipe
+# the chain recipe
 # ---------------------------------------------------------------------------
-# the shipped policy's chain (results/reference/README.md, synloco/assets/README.md): the overrides each
+# policy_chain.pt's chain (results/reference/README.md, synloco/assets/README.md): the overrides each
 # resumed run trained with from the iteration after the one before it ended
 REFERENCE = ["env.task.push_jitter_s=0.0"]
 JOYSTICK_RANGE = ["env.task.vx_range=[0.0,1.0]", "env.task.vy_range=[0.0,0.0]", "curriculum=none",
@@ -475,8 +475,8 @@ CHAIN = [
 SECTIONS = ("env", "planner", "reward", "algo", "curriculum", "policy", "cpg")
 
 
-def test_the_shipped_recipe_is_the_chain_of_resumed_runs_at_its_iterations():
-    cfg = _cfg("recipe=shipped", "algo=ppo_cpu")
+def test_the_chain_recipe_is_the_chain_of_resumed_runs_at_its_iterations():
+    cfg = _cfg("recipe=chain", "algo=ppo_cpu")
     recipe = Recipe.from_config(cfg)
     assert [p.trigger.iteration for p in recipe.phases] == [it for it, _ in CHAIN]
     for k, (iteration, overrides) in enumerate(CHAIN, 1):
@@ -487,8 +487,8 @@ def test_the_shipped_recipe_is_the_chain_of_resumed_runs_at_its_iterations():
     assert recipe.reward_terms == ["foot_position", "swing_contact"]
 
 
-def test_the_shipped_recipe_trains(tmp_path):
-    hist = _history(_cfg("recipe=shipped", *TINY, "algo.iterations=2", f"run_dir={tmp_path}"))
+def test_the_chain_recipe_trains(tmp_path):
+    hist = _history(_cfg("recipe=chain", *TINY, "algo.iterations=2", f"run_dir={tmp_path}"))
     assert [h["train/phase"] for h in hist] == [1, 1]
     assert hist[0]["train/env.task.push_jitter_s"] == 0.0
     # in force before the first reset: no robot's first episode drew a push shift

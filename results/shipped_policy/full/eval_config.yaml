@@ -106,7 +106,7 @@ robustness:
       push_max_vel: 1.8
       push_jitter_s: 1.0
     duration_s: 20.0
-    num_robots: 64
+    num_robots: 256
   training_pushes_phase_locked:
     vx: 0.5
     model: {}
@@ -115,7 +115,7 @@ robustness:
       push_max_vel: 1.8
       push_jitter_s: 0.0
     duration_s: 20.0
-    num_robots: 64
+    num_robots: 256
 scenarios: null
 friction_sweep:
 - 0.3
@@ -126,8 +126,10 @@ friction_vx: 0.5
 joystick:
   vx_max: 1.0
   vx_period_s: 10.0
+  vy_max: 0.5
+  vy_period_s: 13.0
   wz_max: 1.0
   wz_period_s: 7.0
 plots: true
-torch_threads: 1
-nthread: 1
+torch_threads: 2
+nthread: 2
