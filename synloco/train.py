@@ -170,12 +170,14 @@ class PPOLoss(ClipPPOLoss):
 
 
 def symmetry_loss(head: GaussianHead, x: torch.Tensor, input_mirror: torch.Tensor,
-                  action_mirror: torch.Tensor) -> torch.Tensor:
+                  action_mirror: torch.Tensor, loc: torch.Tensor | None = None) -> torch.Tensor:
     """Mean squared gap between the actor's mean on the mirrored input and the mirror of its mean on
     the input (``synloco.modules.symmetry``): 0 for a left-right symmetric policy. The target is
-    detached, as in rsl_rl's mirror loss, so only the mirrored side moves."""
+    detached, as in rsl_rl's mirror loss, so only the mirrored side moves. ``loc``: the actor's mean
+    on ``x`` where the caller has it already (the PPO loss's own forward pass), which saves the
+    actor one forward pass per mini-batch; None computes it."""
     with torch.no_grad():
-        target = head(x)[0] @ action_mirror.T
+        target = (head(x)[0] if loc is None else loc.detach()) @ action_mirror.T
     return ((head(x @ input_mirror.T)[0] - target) ** 2).mean()
 
 
@@ -247,8 +249,9 @@ def ppo_update(flat: TensorDict, batches: Iterable[torch.Tensor], loss_module: P
         both = with_mirror(mb, init_state) if augment else mb
         losses = loss_module(both)
         loss = losses["loss_objective"] + losses["loss_critic"] + losses["loss_entropy"]
-        if symmetry_coef > 0:
-            loss = loss + symmetry_coef * symmetry_loss(head, mb[POLICY_INPUT], *mirror)
+        if symmetry_coef > 0:  # the loss's mean is the mini-batch's own unless the batch carries its mirror
+            loss = loss + symmetry_coef * symmetry_loss(head, mb[POLICY_INPUT], *mirror,
+                                                        loc=None if augment else losses["loc"])
         optim.zero_grad()
         loss.backward()
         clip_gradients(actor, critic, algo)

@@ -153,3 +153,31 @@ def test_symmetry_augmentation_trains_and_evens_out_the_actor(tmp_path):
     augmented = _train(f"run_dir={tmp_path / 'augmented'}", "algo.augment_symmetry=true")
     assert all(math.isfinite(h["train/loss_objective"]) for h in augmented)
     assert augmented[-1]["train/asymmetry"] < 0.25 * free[-1]["train/asymmetry"]  # 0.004 against 0.098
+
+
+def test_the_mirror_target_is_the_ppo_losss_own_mean():
+    """ppo_update hands the mirror loss the PPO loss's own mean (one actor pass fewer per mini-batch): on a
+    collected mini-batch it is the actor head's mean on that mini-batch's POLICY_INPUT bit for bit, so the
+    mirror loss is the one computed from scratch."""
+    from synloco.config import policy_config
+    from synloco.modules.policy import POLICY_INPUT, input_layout, make_actor_critic
+
+    with initialize_config_dir(config_dir=CONF, version_base=None):
+        cfg = compose("config", overrides=[*TINY, "planner.symmetric=true"])
+    torch.manual_seed(0)
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner, num_envs=4)
+    policy, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
+    with torch.no_grad():
+        data = env.rollout(8, policy)
+        T.make_gae(critic, cfg.algo)(data)
+    flat = data.exclude("next").reshape(-1)
+    mb = flat[torch.randperm(flat.numel())[:16]]
+    losses = T.make_loss(actor, critic, cfg.algo)(mb)
+    head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
+    x = mb[POLICY_INPUT]
+    with torch.no_grad():
+        assert torch.equal(losses["loc"], head(x)[0])
+    s, m = input_mirror(input_layout(policy_config(cfg.policy), True)["actor"]), action_mirror()
+    reused = T.symmetry_loss(head, x, s, m, loc=losses["loc"])
+    assert reused.requires_grad and torch.equal(reused, T.symmetry_loss(head, x, s, m))
