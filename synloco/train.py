@@ -177,7 +177,7 @@ def symmetry_loss(head: GaussianHead, x: torch.Tensor, input_mirror: torch.Tenso
     on ``x`` where the caller has it already (the PPO loss's own forward pass), which saves the
     actor one forward pass per mini-batch; None computes it."""
     with torch.no_grad():
-        target = (head(x)[0] if loc is None else loc.detach()) @ action_mirror.T
+        target = (head(x)[0] if loc is None else loc) @ action_mirror.T
     return ((head(x @ input_mirror.T)[0] - target) ** 2).mean()
 
 

@@ -11,16 +11,15 @@ import pytest
 from torchrl.envs.utils import step_mdp
 
 from synloco import sim2sim as S
-from synloco.evaluate import act
+from synloco.evaluate import PROTOCOL_TASK, act
 from synloco.export import save_exported
 from synloco.policy_io import DEFAULT_POLICY, load_policy, make_eval_env
 
 REPO = Path(__file__).resolve().parents[1]
 POSE = [0.0, 0.9, -1.8] * 4  # the env's spawn pose without joint noise
-# the env's task without noise, randomisation, spawn noise, pushes, slopes or command resampling
-QUIET_TASK = {"noise": False, "randomize": False, "spawn_joint_noise": 0.0, "spawn_yaw_range": 0.0,
-              "push_interval_s": 0.0, "command_resample_s": 1.0e9, "episode_length_s": 1.0e6, "slope_prob": 0.0,
-              "heading_prob": 0.0}
+# the evaluation protocols' task (no command resampling, time limit, slopes or heading commands) without
+# noise, randomisation, spawn noise or pushes
+QUIET_TASK = {**PROTOCOL_TASK, "noise": False, "randomize": False, "spawn_joint_noise": 0.0, "push_interval_s": 0.0}
 WALK = S.parse_script({"duration_s": 4.0, "events": [{"t_s": 0.0, "command": [0.0, 0.0, 0.0]},
                                                      {"t_s": 1.0, "command": [0.5, 0.0, 0.3]}]})
 
