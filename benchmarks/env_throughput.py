@@ -10,10 +10,13 @@ regime (an open-loop 2 Hz trot, not a robot standing still):
       the residual hook, with the full observation and every reward input;
   (c) torchrl's ``DMControlWrapper`` + ``SerialEnv`` over the dm-control task.
 
-Prints b/a and b/c, and the memory per robot of (b). Run:
+Prints b/a and b/c, and the memory per robot of (b). ``--mix P`` instead times (b) on the
+``fast`` model with a share P of the robots under the Menagerie contacts (``env.task.mix_contact_prob``)
+against (b) without, interleaved in the same process. Run:
 
     MUJOCO_GL=disable python benchmarks/env_throughput.py            # full grid
     MUJOCO_GL=disable python benchmarks/env_throughput.py --quick    # N=256, 2 threads
+    MUJOCO_GL=disable python benchmarks/env_throughput.py --mix 0.25 0.5 1.0 --n 2048 --threads 2
 """
 
 from __future__ import annotations
@@ -97,9 +100,9 @@ class RawRunner:
 class EnvRunner:
     """(b): the env, the trot baseline through the residual hook plus random actions."""
 
-    def __init__(self, model_cfg, n, threads):
+    def __init__(self, model_cfg, n, threads, task: TaskConfig | None = None):
         before = rss_mb()
-        self.env = Go1Env(num_envs=n, model=model_cfg, task=TaskConfig(), nthread=threads, seed=0)
+        self.env = Go1Env(num_envs=n, model=model_cfg, task=task or TaskConfig(), nthread=threads, seed=0)
         self.td = self.env.reset()
         self.mem_per_robot = (rss_mb() - before) / n
         self.n, self.s, self.gen = n, 0, torch.Generator().manual_seed(0)
@@ -138,6 +141,24 @@ def bench_dm_serial(model_cfg, n, steps) -> float:
     return rate
 
 
+def bench_mix(shares, ns, threads_list, steps, repeats) -> None:
+    """(b) with a share of the robots under the Menagerie contacts against (b) without, interleaved."""
+    fast = ModelConfig(contact="fast")
+    print(f"{'N':>6}{'thr':>4}{'share':>7}{'fast (b)':>10}{'mixed (b)':>10}{'ratio':>7}")
+    for n in ns:
+        for threads in threads_list:
+            base = EnvRunner(fast, n, threads)
+            for share in shares:
+                mixed = EnvRunner(fast, n, threads, TaskConfig(mix_contact_prob=share))
+                ra, rb = [], []
+                for _ in range(repeats):
+                    ra.append(base.run(steps))
+                    rb.append(mixed.run(steps))
+                a, b = float(np.median(ra)), float(np.median(rb))
+                print(f"{n:>6}{threads:>4}{share:>7.2f}{a:>10.0f}{b:>10.0f}{b / a:>7.2f}", flush=True)
+    print("env-steps/s of the env (b) on the fast model, without and with the contact mix")
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--n", type=int, nargs="+", default=[64, 256, 1024])
@@ -147,10 +168,13 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=3, help="interleaved a/b repeats (median)")
     p.add_argument("--dm-steps", type=int, default=20, help="policy steps of the dm-control path")
     p.add_argument("--quick", action="store_true", help="N = 256 on 2 threads only")
+    p.add_argument("--mix", type=float, nargs="+", help="time the contact mix at these shares instead")
     args = p.parse_args()
     if args.quick:
         args.n, args.threads = [256], [2]
     torch.set_num_threads(1)
+    if args.mix:
+        return bench_mix(args.mix, args.n, args.threads, args.steps, args.repeats)
     print(f"{'preset':<10}{'N':>6}{'thr':>4}{'raw (a)':>10}{'env (b)':>10}{'dm (c)':>9}"
           f"{'b/a':>7}{'b/c':>7}{'MB/robot':>10}{'blowups':>8}{'phys a':>8}{'phys b':>8}{'own b':>7}")
     for preset in args.presets:

@@ -65,7 +65,7 @@ PROTOCOLS = ("ramp", "fixed", "robustness", "joystick")
 # ground or on the slope a protocol names)
 # every protocol robot starts facing +x: the slope scenarios' floor rises along +x, so "uphill" is uphill
 PROTOCOL_TASK = {"command_resample_s": 1.0e9, "episode_length_s": 1.0e6, "slope_prob": 0.0, "heading_prob": 0.0,
-                 "spawn_yaw_range": 0.0}
+                 "spawn_yaw_range": 0.0, "mix_contact_prob": 0.0}
 
 
 # ---------------------------------------------------------------------------

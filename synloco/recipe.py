@@ -157,6 +157,14 @@ def _slopes(run: Running, cfg) -> None:
     check_ground(task.cfg, task.model_cfg)
 
 
+def _contact_mix(run: Running, cfg) -> None:
+    """Episodes starting from then on draw their contact preset from the new share."""
+    task = run.task
+    task.cfg.mix_contact = str(cfg.env.task.mix_contact)
+    task.cfg.mix_contact_prob = float(cfg.env.task.mix_contact_prob)
+    task.cfg.validate()
+
+
 def _pushes(run: Running, cfg) -> None:
     """The loop's own rule (``synloco.train.set_pushes``): the curriculum's pushes when it is on, else the config's."""
     from synloco.train import set_pushes
@@ -215,6 +223,8 @@ _KEYS: dict[str, tuple[Callable, ...]] = {
     "env.task.push_jitter_s": (_push_jitter,),
     "env.task.slope_prob": (_slopes,),
     "env.task.slope_deg_range": (_slopes,),
+    "env.task.mix_contact": (_contact_mix,),
+    "env.task.mix_contact_prob": (_contact_mix,),
     # the loop's impulse curriculum reads its settings from the config in force
     **{f"curriculum.{n}": (_pushes,) for n in ("enabled", "threshold", "interval_factor", "vel_step",
                                                "min_interval_s", "max_vel")},
@@ -227,8 +237,8 @@ _KEYS: dict[str, tuple[Callable, ...]] = {
     "reward.only_positive": (_reward,),
 }
 # the order in which a step's changes are put in force: the planner before the reward it feeds
-_ORDER = (_stance_width, _reward, _command_ranges, _termination, _push_jitter, _slopes, _pushes, _noise_cap,
-          _entropy)
+_ORDER = (_stance_width, _reward, _command_ranges, _termination, _push_jitter, _slopes, _contact_mix, _pushes,
+          _noise_cap, _entropy)
 
 
 def _reward_parameters() -> set[str]:

@@ -226,16 +226,20 @@ def test_a_hold_of_a_key_no_phase_can_set_is_an_error():
         Recipe.from_config(_cfg("recipe=synloco", "recipe.hold=[planner.stance_widht]"))
 
 
+def _one_phase_run(phase: dict, *overrides) -> tuple[Recipe, Running]:
+    """A tiny run's recipe of the one ``phase`` and what it changes (env reset, no loss), before the phase."""
+    cfg = _cfg(*TINY, *overrides, phases=[phase])
+    planner = T.make_planner(cfg)
+    env = T.make_env(cfg, planner)
+    env.reset()
+    return Recipe.from_config(cfg), Running(env, None, None, planner, None)
+
+
 def test_a_phase_tilts_the_floors_of_the_episodes_that_start_after_it():
     slopes = {"name": "slopes", "at_iteration": 2, "set": {"env.task.slope_prob": 1.0,
                                                           "env.task.slope_deg_range": [4.0, 6.0]}}
-    cfg = _cfg(*TINY, "env.model.ground=tilted", phases=[slopes])
-    recipe = Recipe.from_config(cfg)
-    planner = T.make_planner(cfg)
-    env = T.make_env(cfg, planner)
-    run = Running(env, None, None, planner, None)
-    task = env.base_env.task
-    env.reset()
+    recipe, run = _one_phase_run(slopes, "env.model.ground=tilted")
+    task = run.task
     assert (task.ground_grad == 0).all()  # the config's slope_prob 0: level floors
     recipe.step(1, {}, run)
     assert task.ground_grad.any(1).sum() == 0  # episodes under way keep their floor
@@ -247,14 +251,10 @@ def test_a_phase_tilts_the_floors_of_the_episodes_that_start_after_it():
 def test_a_phase_turns_heading_commands_on_for_the_next_draws():
     heading = {"name": "heading", "at_iteration": 2, "set": {"env.task.heading_prob": 1.0,
                                                             "env.task.heading_gain": 2.0}}
-    cfg = _cfg(*TINY, phases=[heading])
-    recipe = Recipe.from_config(cfg)
-    planner = T.make_planner(cfg)
-    env = T.make_env(cfg, planner)
-    task = env.base_env.task
-    env.reset()
+    recipe, run = _one_phase_run(heading)
+    task = run.task
     assert not task.heading_mode.any()
-    recipe.step(1, {}, Running(env, None, None, planner, None))
+    recipe.step(1, {}, run)
     assert (task.cfg.heading_prob, task.cfg.heading_gain) == (1.0, 2.0)
     task.reset(np.arange(task.n))
     assert task.heading_mode.all()
@@ -495,3 +495,15 @@ def test_the_chain_recipe_trains(tmp_path):
     offsets = read_checkpoint(tmp_path / "checkpoint_last.pt")["env_state"]["task"]["arrays"]["push_offset"]
     assert not offsets["__ndarray__"].any()
     assert hist[0]["train/reward.terms.swing_contact"] == 0.0 and math.isfinite(hist[0]["reward/swing_contact"])
+
+
+def test_a_phase_puts_the_episodes_that_start_after_it_under_the_contact_mix():
+    mix = {"name": "mix", "at_iteration": 2, "set": {"env.task.mix_contact_prob": 1.0}}
+    recipe, run = _one_phase_run(mix)
+    task = run.task
+    assert not task.mixed_contact.any()
+    recipe.step(1, {}, run)
+    assert task.cfg.mix_contact_prob == 1.0 and not task.mixed_contact.any()  # episodes under way keep theirs
+    task.reset(np.arange(task.n))
+    assert task.mixed_contact.all()
+    assert (run.env.base_env.backend.batch.expanded("opt.impratio") == 100.0).all()

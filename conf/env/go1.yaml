@@ -34,4 +34,6 @@ task:
   push_jitter_s: 1.0  # each episode's pushes shift by U(-1, 1) s, so they land at every gait phase (0: at two)
   slope_prob: 0.0     # with model.ground=tilted: the share of episodes on a slope
   slope_deg_range: [0.0, 10.0]  # its angle, uniform [deg]; uphill towards a uniform direction
+  mix_contact: menagerie  # a contact preset (model.contact's choices) that ...
+  mix_contact_prob: 0.0   # ... this share of the episodes runs under instead of model.contact's, drawn per robot
   noise: true

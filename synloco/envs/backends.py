@@ -36,7 +36,7 @@ class BatchBackend:
         self.actuator_force, self.actuator_velocity = b.bind("actuator_force"), b.bind("actuator_velocity")
         self._time = b.bind("time")
         b.reset(keyframe=0)
-        self._mass = self._friction = None
+        self._mass = self._friction = self._contact = None
 
     def step(self, nsub: int) -> None:
         """``nsub`` calls of ``mj_step``; positions, velocities and sensors then current."""
@@ -61,6 +61,24 @@ class BatchBackend:
         self._friction[np.ix_(ids, geoms, [0])] = friction[:, None, None]
         self.batch.set_const(ids=ids)
 
+    def set_contact(self, ids: np.ndarray, cone: np.ndarray, impratio: np.ndarray, geoms: np.ndarray,
+                    condim: np.ndarray) -> None:
+        """Per-robot friction cone, impratio and contact dimension of ``geoms`` (a contact preset); no recompile.
+
+        A robot set to a preset steps bit for bit as in a model built with it (the presets differ in these
+        fields only): ``tests/test_contact_mix.py``.
+        """
+        c, imp, dim = self._expand_contact()
+        c[ids], imp[ids] = cone, impratio
+        dim[np.ix_(ids, geoms)] = condim[:, None]
+        self.batch.set_const(ids=ids)
+
+    def _expand_contact(self) -> tuple[np.ndarray, ...]:
+        """Give the contact preset's fields per-robot values (once); the live arrays."""
+        if self._contact is None:
+            self._contact = tuple(self.batch.expand(f) for f in self.CONTACT_FIELDS)
+        return self._contact
+
     def _expand(self) -> None:
         """Give body masses and geom frictions per-robot values (once)."""
         if self._mass is None:
@@ -77,12 +95,15 @@ class BatchBackend:
         return np.broadcast_to(masses.sum(-1), (self.n,)).copy()
 
     _STATE = ("qpos", "qvel", "ctrl", "act", "qacc_warmstart", "time", "mocap_quat")
+    CONTACT_FIELDS = ("opt.cone", "opt.impratio", "geom_condim")  # what a contact preset sets
 
     def state_dict(self) -> dict:
         """The simulations' integration state and randomised model fields (exact resume)."""
         state = {k: self.batch.bind(k).copy() for k in self._STATE}
         if self._mass is not None:
             state["body_mass"], state["geom_friction"] = self._mass.copy(), self._friction.copy()
+        if self._contact is not None:
+            state.update({f: v.copy() for f, v in zip(self.CONTACT_FIELDS, self._contact)})
         return state
 
     def load_state_dict(self, state: dict) -> None:
@@ -90,6 +111,10 @@ class BatchBackend:
             self._expand()
             self._mass[...] = state["body_mass"]
             self._friction[...] = state["geom_friction"]
+            self.batch.set_const()
+        if "geom_condim" in state:  # a run that set a robot's contact preset
+            for field, values in zip(self.CONTACT_FIELDS, self._expand_contact()):
+                values[...] = state[field]
             self.batch.set_const()
         for k in self._STATE:
             if k in state:  # a checkpoint of a scene without a mocap floor has no mocap_quat
@@ -124,6 +149,12 @@ class PhysicsBackend:
         m = self.physics.model
         m.body_mass[body] = mass[0]
         m.geom_friction[geoms, 0] = friction[0]
+        mujoco.mj_setConst(m.ptr, self.physics.data.ptr)
+
+    def set_contact(self, ids, cone, impratio, geoms, condim) -> None:
+        m = self.physics.model
+        m.opt.cone, m.opt.impratio = int(cone[0]), float(impratio[0])
+        m.geom_condim[geoms] = condim[0]
         mujoco.mj_setConst(m.ptr, self.physics.data.ptr)
 
     def time(self) -> np.ndarray:

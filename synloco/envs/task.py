@@ -24,8 +24,8 @@ import math
 import numpy as np
 
 from synloco import keys as K
-from synloco.envs.go1_model import (DEFAULT_JOINT_POS, MAX_SLOPE_DEG, ModelConfig, ground_gradient, sensor_layout,
-                                     tilt_quat)
+from synloco.envs.go1_model import (CONTACT_PRESETS, DEFAULT_JOINT_POS, MAX_SLOPE_DEG, ModelConfig, ground_gradient,
+                                     sensor_layout, tilt_quat)
 from synloco.guards import NON_NEGATIVE, POSITIVE, Range, require_finite
 from synloco.modules.kinematics import foot_positions, leg_odometry
 
@@ -70,6 +70,11 @@ class TaskConfig:
     # uniform in slope_deg_range, rising towards a direction uniform in [-pi, pi)
     slope_prob: float = 0.0
     slope_deg_range: tuple[float, float] = (0.0, 10.0)  # deg
+    # contact mix (an extension): this share of the episodes runs under the contact preset mix_contact
+    # (synloco.envs.go1_model.CONTACT_PRESETS: its friction cone, impratio and foot condim) instead of the
+    # model's own, drawn per robot at each reset, so one batch trains under both
+    mix_contact: str = "menagerie"
+    mix_contact_prob: float = 0.0
     # sensor noise (uniform +- bound, before scaling)
     noise: bool = True
     noise_ang_vel: float = 0.05  # rad/s
@@ -102,6 +107,9 @@ class TaskConfig:
             POSITIVE.check(name, getattr(self, name))
         Range(0, 1, low_open=True).check("filter_alpha", self.filter_alpha)
         Range(0, 1).check("slope_prob", self.slope_prob)
+        Range(0, 1).check("mix_contact_prob", self.mix_contact_prob)
+        if self.mix_contact not in CONTACT_PRESETS:
+            raise ValueError(f"Unknown mix_contact {self.mix_contact!r}; valid choices: {list(CONTACT_PRESETS)}")
         Range(0, 1).check("heading_prob", self.heading_prob)
         POSITIVE.check("heading_gain", self.heading_gain)
         if not 0 <= self.slope_deg_range[0] <= self.slope_deg_range[1] <= MAX_SLOPE_DEG:
@@ -175,6 +183,7 @@ class Go1Task:
         # the floor's height gradient under each robot: the ground's height at xy is ground_grad . xy [m]
         self.ground_grad = np.tile(ground_gradient(model_cfg), (n, 1))
         self.floor_mocap = int(m.body("floor").mocapid[0]) if model_cfg.ground == "tilted" else None
+        self.mixed_contact = np.zeros(n, bool)  # this episode runs under the preset cfg.mix_contact
         c = task_cfg  # per-column noise bound and scale of (ang_vel 3, gravity 3, q 12, qdot 12)
         self._noise_bound = np.repeat([c.noise_ang_vel, c.noise_gravity, c.noise_joint_pos, c.noise_joint_vel],
                                       [3, 3, 12, 12])
@@ -183,10 +192,10 @@ class Go1Task:
     _STATE = ("commands", "filtered", "last_action", "prev_action", "q_base", "q_target",
               "last_joint_vel", "joint_acc", "air_time", "last_contact", "step_count",
               "terminated", "truncated", "unstable", "last_push", "push_offset", "ground_grad",
-              "heading_mode", "heading_target", "last_push_heading", "push_step")
+              "heading_mode", "heading_target", "last_push_heading", "push_step", "mixed_contact")
     # added later: a checkpoint without one resumes with this value (ground_grad: as constructed)
     _STATE_SINCE = {"push_offset": 0, "heading_mode": False, "heading_target": 0.0, "last_push_heading": 0.0,
-                    "push_step": -1}
+                    "push_step": -1, "mixed_contact": False}
 
     def state_dict(self) -> dict:
         """Everything that evolves (arrays, features, RNG, push settings), for exact resume."""
@@ -226,6 +235,7 @@ class Go1Task:
         if not len(ids):
             return
         c, b, k, r = self.cfg, self.backend, len(ids), self.rng
+        self._draw_contact(ids)
         if c.randomize:  # first: mj_setConst overwrites the state with qpos0
             mass = self.trunk_mass0 + r.uniform(*c.trunk_mass_range, k)
             fric = r.uniform(*c.friction_range, k)
@@ -257,6 +267,23 @@ class Go1Task:
             self.push_offset[ids] = r.integers(-self.push_jitter_steps, self.push_jitter_steps + 1, k)
         self.terminated[ids] = self.truncated[ids] = self.unstable[ids] = False
         self._compute_features(first_ids=ids)
+
+    def _draw_contact(self, ids: np.ndarray) -> None:
+        """Each robot's contact preset for its new episode: ``mix_contact`` with probability
+        ``mix_contact_prob``, else the model's own (drawn only when on, so runs without it keep their
+        random stream; a robot left on the mix goes back to the model's when it is turned off)."""
+        c, k = self.cfg, len(ids)
+        if c.mix_contact_prob <= 0 and not self.mixed_contact[ids].any():
+            return
+        on = self.rng.random(k) < c.mix_contact_prob if c.mix_contact_prob > 0 else np.zeros(k, bool)
+        own = dict(CONTACT_PRESETS[self.model_cfg.contact])
+        if self.model_cfg.impratio is not None:
+            own["impratio"] = self.model_cfg.impratio
+        mix = CONTACT_PRESETS[c.mix_contact]
+        pick = lambda key, kind: np.where(on, kind(mix[key]), kind(own[key]))
+        self.backend.set_contact(ids, pick("cone", int), pick("impratio", float), self.foot_geoms,
+                                 pick("foot_condim", int))
+        self.mixed_contact[ids] = on
 
     def _tilt_floor(self, ids: np.ndarray) -> None:
         """Each robot's floor for its new episode: tilted with probability ``slope_prob`` (drawn only then,
