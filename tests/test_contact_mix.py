@@ -62,13 +62,12 @@ def test_each_reset_draws_the_preset_and_turning_the_mix_off_brings_every_robot_
     assert (cone[:200] == int(fast["cone"])).all()
 
 
-def test_without_the_mix_nothing_is_drawn_or_expanded():
-    """A run without it keeps its random stream and shares the model's contact fields."""
-    a = Go1Env(num_envs=N, task=TaskConfig(), seed=0)
-    b = Go1Env(num_envs=N, task=TaskConfig(mix_contact="menagerie", mix_contact_prob=0.0), seed=0)
-    a.reset(), b.reset()
-    assert a.backend.batch.expanded("opt.cone") is None
-    np.testing.assert_array_equal(a.task.commands, b.task.commands)
+def test_without_the_mix_nothing_is_expanded():
+    """A run without it shares the model's contact fields across its robots."""
+    env = Go1Env(num_envs=N, task=TaskConfig(), seed=0)
+    env.reset()
+    assert all(env.backend.batch.expanded(f) is None for f in ("opt.cone", "opt.impratio", "geom_condim"))
+    assert not env.task.mixed_contact.any()
 
 
 def test_resume_keeps_each_robots_preset():

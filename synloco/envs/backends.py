@@ -111,10 +111,10 @@ class BatchBackend:
             self._expand()
             self._mass[...] = state["body_mass"]
             self._friction[...] = state["geom_friction"]
-            self.batch.set_const()
         if "geom_condim" in state:  # a run that set a robot's contact preset
             for field, values in zip(self.CONTACT_FIELDS, self._expand_contact()):
                 values[...] = state[field]
+        if "body_mass" in state or "geom_condim" in state:
             self.batch.set_const()
         for k in self._STATE:
             if k in state:  # a checkpoint of a scene without a mocap floor has no mocap_quat
