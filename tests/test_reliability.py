@@ -246,13 +246,22 @@ def test_the_ablation_warns_about_repeated_iterations_and_uses_the_last(tiny_pol
 
 
 # ---- 7. every job of a sweep gets its own folder ------------------------------------------------------------
-def test_a_sweep_over_any_key_gives_each_job_its_own_folder(tmp_path):
-    cmd = [sys.executable, "-m", "synloco.train", "-m", "algo.lr=1e-3,3e-4", *TINY, f"hydra.sweep.dir={tmp_path}"]
+def test_a_sweep_over_experiments_and_any_key_gives_each_job_its_own_folder(tmp_path):
+    """The ablation sweep users type (``-m +experiment=...``) crossed with a key the folder name does not
+    show: every job gets a folder of its own (the job number), with its own config, trained to the end."""
+    cmd = [sys.executable, "-m", "synloco.train", "-m", "+experiment=synloco,ablation_no_cpg", "algo.lr=1e-3,3e-4",
+           *TINY, "algo.iterations=1", f"hydra.sweep.dir={tmp_path}"]
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
-    runs = sorted(p for p in tmp_path.iterdir() if p.is_dir())
-    assert [p.name for p in runs] == ["go1__synloco__0__0", "go1__synloco__0__1"]
-    assert [yaml.safe_load((p / "config.yaml").read_text())["algo"]["lr"] for p in runs] == [1e-3, 3e-4]
+    runs = sorted(p for p in tmp_path.iterdir() if p.is_dir())  # task__experiment__seed__job
+    assert sorted(int(p.name.rsplit("__", 1)[1]) for p in runs) == [0, 1, 2, 3], runs
+    jobs = set()
+    for p in runs:
+        cfg = yaml.safe_load((p / "config.yaml").read_text())
+        assert p.name.rsplit("__", 1)[0] == f"go1__{cfg['name']}__0"
+        jobs.add((cfg["name"], cfg["algo"]["lr"], cfg["planner"]["enabled"]))
+        assert json.loads((p / "metrics.jsonl").read_text().splitlines()[-1])["train/iteration"] == 1
+    assert jobs == {(name, lr, name == "synloco") for name in ("synloco", "ablation_no_cpg") for lr in (1e-3, 3e-4)}
 
 
 # ---- 8. Ctrl-C ----------------------------------------------------------------------------------------------

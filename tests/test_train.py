@@ -240,19 +240,6 @@ def test_wandb_offline_run_writes_its_files(tmp_path):
     assert list((tmp_path / "wandb").glob("offline-run-*")), "no offline wandb run written"
 
 
-def test_hydra_multirun_from_the_command_line(tmp_path):
-    cmd = [sys.executable, "-m", "synloco.train", "-m", "seed=0,1", "+experiment=synloco,ablation_no_cpg",
-           *TINY, "algo.iterations=1", f"hydra.sweep.dir={tmp_path}"]
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert out.returncode == 0, out.stderr[-2000:]
-    runs = sorted(p.name for p in tmp_path.iterdir() if p.is_dir())  # task__experiment__seed__job
-    assert [r.rsplit("__", 1)[0] for r in runs] == ["go1__ablation_no_cpg__0", "go1__ablation_no_cpg__1",
-                                                    "go1__synloco__0", "go1__synloco__1"], runs
-    assert sorted(int(r.rsplit("__", 1)[1]) for r in runs) == [0, 1, 2, 3], runs
-    for r in runs:
-        assert json.loads((tmp_path / r / "metrics.jsonl").read_text().splitlines()[-1])["train/iteration"] == 1
-
-
 def test_release_checkpoint_loads_for_acting_but_not_for_resume(tmp_path):
     from synloco.checkpoint import export_release
     from synloco.policy_io import load_policy
