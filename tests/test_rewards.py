@@ -195,6 +195,41 @@ def test_foot_position_twist_stride_by_hand():
         R.FootPosition(foot_position_stride_speed=1.0, foot_position_stride="turn")
 
 
+def test_foot_position_stride_feedback_plans_the_stride_for_the_trunks_speed_by_hand():
+    """Commanded 0.5 m/s, moving at 1.0 m/s (pushed): at feedback 1 the target stride is 1.0 m/s's, at 0.5
+    it is 0.75 m/s's, at 0 the command's; the lateral and yaw errors move the targets the same way."""
+    hip_x = [0.1881, 0.1881, -0.1881, -0.1881]
+    side = [-0.127, 0.127, -0.127, 0.127]
+    desired = [[hx + 0.1, y, -0.25] for hx, y in zip(hip_x, side)]  # planned stride s = 0.1 at 1 m/s
+
+    def at(speed):  # the feet where a stride planned for (speed, 0, 0) puts them
+        return [[hx + 0.1 * speed, y, -0.25] for hx, y in zip(hip_x, side)]
+
+    def term(feedback):
+        return R.FootPosition(foot_position_stride_speed=1.0, foot_position_stride="twist",
+                              foot_position_stride_feedback=feedback)
+
+    for feedback, speed in [(1.0, 1.0), (0.5, 0.75), (0.0, 0.5)]:
+        td = data(foot_pos_b=at(speed), foot_pos_des_b=desired, commands=(0.5, 0.0, 0.0),
+                  base_lin_vel=(1.0, 0.0, 0.0), base_ang_vel=(0.0, 0.0, 0.0))
+        assert term_value(term(feedback), td) == pytest.approx(4.0, abs=1e-5), feedback
+    # a foot 5 cm off the command's target scores exp(-0.05^2 / sigma) of it at feedback 1
+    td = data(foot_pos_b=at(0.5), foot_pos_des_b=desired, commands=(0.5, 0.0, 0.0),
+              base_lin_vel=(1.0, 0.0, 0.0), base_ang_vel=(0.0, 0.0, 0.0))
+    assert term_value(term(1.0), td) == pytest.approx(4 * math.exp(-0.05**2 / 0.02), abs=1e-5)
+    # measured twist (0, 0, 1 rad/s) against a zero command at feedback 1: the turning targets
+    turning = [[hx + 0.1 * -y, y + 0.1 * hx, -0.25] for hx, y in zip(hip_x, side)]
+    td = data(foot_pos_b=turning, foot_pos_des_b=desired, commands=(0.0, 0.0, 0.0),
+              base_lin_vel=(0.0, 0.0, 0.0), base_ang_vel=(0.3, -0.2, 1.0))  # roll and pitch rates unread
+    assert term_value(term(1.0), td) == pytest.approx(4.0, abs=1e-5)
+    assert set(term(1.0).in_keys) >= {"base_lin_vel", "base_ang_vel", "commands"}
+    assert "base_lin_vel" not in term(0.0).in_keys
+    with pytest.raises(ValueError, match=r"foot_position_stride_feedback must be in \[0, 1\], got 1.5"):
+        term(1.5)
+    with pytest.raises(ValueError, match="needs foot_position_stride_speed"):
+        R.FootPosition(foot_position_stride_feedback=0.5)
+
+
 def test_foot_position_floor_raises_the_targets_under_the_floor_to_it():
     """A foot standing on the floor under a target 4 cm deeper scores 1 with the floor, exp(-0.04^2/sigma) without."""
     floor = -0.247

@@ -45,6 +45,10 @@ foot_position_stride_speed: null
 # With a stride speed: forward = the stride scaled by v*_x; twist = each foot's stride by its own velocity
 # under the commanded (v*_x, v*_y, w*_z), so turning and sideways steps have targets too (an extension).
 foot_position_stride: forward
+# Extension (not in the paper): with a stride speed, the stride is planned for the command plus this share
+# in [0, 1] of the trunk's velocity error (measured minus commanded twist; the reward reads the true trunk
+# velocity, the actor does not): 1 asks a pushed robot for the stride its speed needs. 0 = the command's.
+foot_position_stride_feedback: 0.0
 # Extension (not in the paper): the cloned planner keeps the dog's narrow stance (feet 0.05-0.10 m
 # from the midline); a width here [m] sets every foot target's lateral position to +-width/2
 # (0.253: the Go1's hips at zero). null = the planner's.

@@ -381,6 +381,11 @@ class FootPosition(RewardTerm):
     ``"twist"`` (an extension) scales each foot's stride by its own velocity
     under the commanded twist, turning and sideways commands included
     (:func:`synloco.rewards.functional.twist_stride`); ``"forward"`` by v*_x only.
+    ``foot_position_stride_feedback`` (an extension; 0, the command, by default) plans
+    the stride for the command plus that share of the trunk's deviation from it
+    (:func:`synloco.rewards.functional.stride_twist`; the term then reads the
+    trunk's velocity): at 1 a robot pushed forward to 2 m/s is asked for the
+    stride of 2 m/s, its feet placed further ahead, which brakes it.
 
     The cloned planner keeps the dog's narrow stance: its feet sit 0.05-0.10 m
     from the trunk's midline (the rear right one 0.05 m), where the Go1's legs,
@@ -417,6 +422,9 @@ class FootPosition(RewardTerm):
             ``"twist"`` (each foot's velocity under v*_x, v*_y, w*_z).
         foot_position_floor: the lowest target foot-centre height in the body
             frame [m], or None for the planner's heights.
+        foot_position_stride_feedback: in [0, 1], the share of the trunk's
+            velocity error (measured minus commanded twist) the stride is
+            planned for; needs a stride speed.
         push_grace_s: for this long after a push [s] the term is 0, so a
             pushed robot may step off the planned path to catch itself (an
             extension; 0, the paper's, by default). It reads ``push_age``.
@@ -428,11 +436,22 @@ class FootPosition(RewardTerm):
         self, *, foot_position_sigma: float = 0.02, foot_position_stride_speed: float | None = None,
         foot_position_width: float | None = None, foot_position_lateral_scale: float = 1.0,
         foot_position_stride: str = "forward", foot_position_floor: float | None = None,
-        push_grace_s: float = 0.0,
+        foot_position_stride_feedback: float = 0.0, push_grace_s: float = 0.0,
     ):
         reads = [keys.FOOT_POS_B, keys.FOOT_POS_DES_B]
         if foot_position_stride_speed is not None:
             reads.append(keys.COMMANDS)
+        self.feedback = check_number(self._owner(), "foot_position_stride_feedback",
+                                     foot_position_stride_feedback)
+        if not 0.0 <= self.feedback <= 1.0:
+            raise ValueError(f"{self._owner()}: foot_position_stride_feedback must be in [0, 1], "
+                             f"got {foot_position_stride_feedback!r}")
+        if self.feedback > 0.0:
+            if foot_position_stride_speed is None:
+                raise ValueError(f"{self._owner()}: foot_position_stride_feedback="
+                                 f"{foot_position_stride_feedback!r} scales the stride, which needs "
+                                 "foot_position_stride_speed (null: the planner's stride, unscaled)")
+            reads += [keys.BASE_LIN_VEL, keys.BASE_ANG_VEL]
         self.grace = _grace(self, push_grace_s, reads)
         super().__init__(reads=reads)
         self.sigma = check_number(
@@ -475,7 +494,7 @@ class FootPosition(RewardTerm):
 
     def compute(
         self, foot_pos_b: Tensor, foot_pos_des_b: Tensor, commands: Tensor | None = None,
-        push_age: Tensor | None = None,
+        push_age: Tensor | None = None, base_lin_vel: Tensor | None = None, base_ang_vel: Tensor | None = None,
     ) -> Tensor:
         if self.width is not None:  # first: a twist stride moves the feet sideways of their stance
             foot_pos_des_b = F.set_stance_width(foot_pos_des_b, self._side.to(foot_pos_des_b), self.width)
@@ -483,6 +502,8 @@ class FootPosition(RewardTerm):
             if commands is None:
                 raise ValueError("foot_position: commands are required when foot_position_stride_speed is set")
             centre = self._hip_x.to(foot_pos_des_b)  # no copy when dtype and device already match
+            if self.feedback > 0.0:
+                commands = F.stride_twist(commands, base_lin_vel, base_ang_vel, self.feedback)
             foot_pos_des_b = self._scale_stride(foot_pos_des_b, commands, centre, self.stride_speed)
         if self.floor is not None:
             foot_pos_des_b = F.floor_feet(foot_pos_des_b, self.floor)
