@@ -92,6 +92,9 @@ recipe:
         # reward.air_time_target stays 0.5: 0.3 here kept seed 0's rear feet down in 75-78 % of their planned
         # swing at 0.5 m/s (48-50 %) and lost the trot at 0.25-0.5 m/s on both presets, though falls under fast
         # dropped 7.4 -> 4.3 % (menagerie 9.8 -> 10.2 %) (results/recipe/air_time_target/)
+        # env.task.mix_contact_prob stays 0: half the episodes under the Menagerie contacts from here left seed
+        # 0's falls under the training push at 8.5 / 14.9 % (fast / menagerie, three draws pooled), lost its
+        # heading (22-27 deg on the 10 deg uphill, 29-30 deg after a push) and took 37 % longer (results/recipe/contact_mix/)
     # the gait phase sets the slope back (seed 0: 0.72 -> 0.58, back at 0.70 60 iterations later)
     - name: sharp_tracking
       when: {metric: train/vx_command_slope, above: 0.65, for_iterations: 20}
