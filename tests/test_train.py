@@ -1,6 +1,5 @@
 """Training: every experiment composes and trains a few iterations; resume is exact."""
 
-import json
 import math
 import subprocess
 import sys

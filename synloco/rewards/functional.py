@@ -167,7 +167,7 @@ def twist_stride(foot_pos_des: Tensor, commands: Tensor, centre_x: Tensor, strid
     return torch.stack([centre_x + s * u_x / stride_speed, y + s * u_y / stride_speed, foot_pos_des[..., 2]], dim=-1)
 
 
-def stride_twist(commands: Tensor, base_lin_vel: Tensor, base_ang_vel: Tensor, feedback: float) -> Tensor:
+def feedback_twist(commands: Tensor, base_lin_vel: Tensor, base_ang_vel: Tensor, feedback: float) -> Tensor:
     """The twist (v_x, v_y, w_z) a foot target's stride is planned for: ``commands`` (*B, 3) plus
     ``feedback`` times the trunk's deviation from them (``base_lin_vel``, ``base_ang_vel`` (*B, 3), body
     frame). 0 is the command, 1 the trunk's own motion: a pushed trunk then gets the longer (braking)

@@ -383,7 +383,7 @@ class FootPosition(RewardTerm):
     (:func:`synloco.rewards.functional.twist_stride`); ``"forward"`` by v*_x only.
     ``foot_position_stride_feedback`` (an extension; 0, the command, by default) plans
     the stride for the command plus that share of the trunk's deviation from it
-    (:func:`synloco.rewards.functional.stride_twist`; the term then reads the
+    (:func:`synloco.rewards.functional.feedback_twist`; the term then reads the
     trunk's velocity): at 1 a robot pushed forward to 2 m/s is asked for the
     stride of 2 m/s, its feet placed further ahead, which brakes it.
 
@@ -503,7 +503,7 @@ class FootPosition(RewardTerm):
                 raise ValueError("foot_position: commands are required when foot_position_stride_speed is set")
             centre = self._hip_x.to(foot_pos_des_b)  # no copy when dtype and device already match
             if self.feedback > 0.0:
-                commands = F.stride_twist(commands, base_lin_vel, base_ang_vel, self.feedback)
+                commands = F.feedback_twist(commands, base_lin_vel, base_ang_vel, self.feedback)
             foot_pos_des_b = self._scale_stride(foot_pos_des_b, commands, centre, self.stride_speed)
         if self.floor is not None:
             foot_pos_des_b = F.floor_feet(foot_pos_des_b, self.floor)
