@@ -194,8 +194,9 @@ class Rollout:
     (T, N, 4) bool; ``foot_w`` (T, N, 4, 3) world foot positions [m];
     ``foot_b`` / ``foot_des_b`` (T, N, 4, 3) actual and planner-baseline feet in
     the body frame [m]; ``specific_power`` (T, N) the joints' mechanical power
-    sum |tau qdot| over the robot's weight m g [m/s]; ``alive`` (T, N) False from a
-    robot's first termination on.
+    sum |tau qdot| over the robot's weight m g [m/s]; ``phase`` (T, N) the planner's
+    gait phase in [0, 1) the step acted on (:func:`synloco.eval.metrics.planner_phase`;
+    nan without a planner); ``alive`` (T, N) False from a robot's first termination on.
     """
 
     dt: float
@@ -210,6 +211,7 @@ class Rollout:
     foot_b: np.ndarray
     foot_des_b: np.ndarray
     specific_power: np.ndarray
+    phase: np.ndarray
     alive: np.ndarray
     survived: np.ndarray  # (N,) bool: never terminated, settling included
     first_step: int = 0  # protocol step of the first sample (after() drops samples)
@@ -297,7 +299,7 @@ def run_rollout(pol, env, commands: Callable[[int], np.ndarray], steps: int, set
     n = base.batch_size[0]
     task, backend = base.task, base.backend
     rows: dict[str, list] = {k: [] for k in ("commands", "lin_vel", "ang_vel", "height", "quat", "contact",
-                                             "foot_w", "foot_b", "foot_des_b", "specific_power", "alive")}
+                                             "foot_w", "foot_b", "foot_des_b", "specific_power", "phase", "alive")}
     alive = np.ones(n, bool)
     td = env.reset()
     weight = backend.total_mass() * M.GRAVITY  # the episode's randomised masses
@@ -306,6 +308,7 @@ def run_rollout(pol, env, commands: Callable[[int], np.ndarray], steps: int, set
         base.set_commands(np.broadcast_to(cmd, (n, 3)).copy(), td)
         td = env.step(act(pol, td))
         nxt = td["next"]
+        phase = M.planner_phase(td[K.CPG_SIGNAL].numpy()) if K.CPG_SIGNAL in td.keys() else np.full(n, np.nan)
         alive &= ~nxt["terminated"].reshape(n).numpy()
         if k >= settle_steps:
             rows["commands"].append(nxt[K.COMMANDS].numpy())
@@ -319,6 +322,7 @@ def run_rollout(pol, env, commands: Callable[[int], np.ndarray], steps: int, set
             rows["foot_des_b"].append(nxt[K.FOOT_POS_DES_B].numpy())
             power = np.abs(backend.actuator_force * backend.actuator_velocity).sum(1)
             rows["specific_power"].append(power / weight)
+            rows["phase"].append(phase)
             rows["alive"].append(alive.copy())
         td = step_mdp(td)
     arr = {k: np.stack(v) for k, v in rows.items()}
@@ -603,7 +607,8 @@ def robustness_protocol(ctx: Context) -> dict:
         seconds = d.robustness if sc.duration_s is None or ctx.cfg.quick else float(sc.duration_s)
         env = make_protocol_env(ctx.pol, ctx.cfg, robots, model=sc.model, task=sc.task)
         cmd = np.array([sc.vx, 0.0, 0.0])
-        r = run_rollout(ctx.pol, env, lambda k: cmd, ctx.steps(seconds), ctx.steps(d.settle))
+        settle = ctx.steps(d.settle)
+        r = run_rollout(ctx.pol, env, lambda k: cmd, ctx.steps(seconds), settle)
         measured = r.after(d.discard)
         t = forward_tracking(measured)
         heading = np.abs(np.degrees(M.heading_change(measured.ang_vel[..., 2], measured.dt, measured.alive)))
@@ -614,11 +619,12 @@ def robustness_protocol(ctx: Context) -> dict:
                          "speed_ratio": t["mean"] / sc.vx if sc.vx else NAN,
                          "heading_change_deg": float(heading.mean()), "heading_change_max_deg": float(heading.max()),
                          "robots": robots, "duration_s": seconds, "model": dict(sc.model), "task": dict(sc.task)}
-        if _one_push(env.base_env.task, ctx.steps(seconds) + ctx.steps(d.settle)):
+        if _one_push(env.base_env.task, ctx.steps(seconds) + settle):
             task = env.base_env.task
             results[name]["falls_by_push"] = M.falls_by_push(task.last_push, ~r.survived)
             results[name]["falls_by_push_direction"] = M.falls_by_push_direction(task.last_push,
                                                                                  task.last_push_heading, ~r.survived)
+            results[name].update(_push_timing(r, task.push_step - 1 - settle))
     rows = [[name, f"{res['vx_command']:g}", _rate_ci(res["survival_rate"], res["survival_ci95"]), res["mean_velocity"],
              _pct(res["speed_ratio"]), res["tracking_error"],
              f"{_fmt(res['heading_change_deg'], 1)} / {_fmt(res['heading_change_max_deg'], 1)}",
@@ -628,6 +634,11 @@ def robustness_protocol(ctx: Context) -> dict:
                  for name, res in results.items() for b in res.get("falls_by_push", [])]
     direction_rows = [[name, b["direction"], b["robots"], _pct(b["fall_rate"])]
                       for name, res in results.items() for b in res.get("falls_by_push_direction", [])]
+    phase_rows = [[name, f"{b['lo']:g}-{b['hi']:g}", b["robots"], _pct(b["fall_rate"])]
+                  for name, res in results.items() for b in res.get("falls_by_push_phase", [])]
+    delay_rows = [[name, res["push_to_fall_s"]["falls"], _fmt(res["push_to_fall_s"]["median"], 2),
+                   _fmt(res["push_to_fall_s"]["max"], 2)]
+                  for name, res in results.items() if "push_to_fall_s" in res]
     ctx.sections.append(Section(
         "Robustness",
         f"{n} robots per scenario, {d.robustness:g} s, unless the row says otherwise; speed and heading after "
@@ -642,8 +653,25 @@ def robustness_protocol(ctx: Context) -> dict:
         + ([markdown_table(["scenario (one push per robot)", "push size \\|dv_xy\\| (m/s)", "robots", "falls"],
                            push_rows)] if push_rows else [])
         + ([markdown_table(["scenario (one push per robot)", "push towards (trunk frame, 90 deg sectors)",
-                            "robots", "falls"], direction_rows)] if direction_rows else [])))
+                            "robots", "falls"], direction_rows)] if direction_rows else [])
+        + ([markdown_table(["scenario (one push per robot)", "planner phase at the push (0: episode start)",
+                            "robots", "falls"], phase_rows)] if phase_rows else [])
+        + ([markdown_table(["scenario (one push per robot)", "falls", "push to fall, median (s)",
+                            "push to fall, max (s)"], delay_rows)] if delay_rows else [])))
     return results
+
+
+def _push_timing(r: Rollout, push_row: np.ndarray) -> dict:
+    """Falls by the planner phase at each robot's push (none without a planner) and the time from the
+    push to each fall; ``push_row`` (N,) the sample of each robot's push."""
+    out = {}
+    if np.isfinite(r.phase).all():
+        out["falls_by_push_phase"] = M.falls_by_push_phase(r.phase[push_row, np.arange(len(push_row))], ~r.survived)
+    delay = M.push_to_fall_s(r.alive, push_row, r.dt)
+    fell = delay[np.isfinite(delay)]
+    out["push_to_fall_s"] = {"falls": int(fell.size), "median": float(np.median(fell)) if fell.size else NAN,
+                             "max": float(fell.max()) if fell.size else NAN}
+    return out
 
 
 def _rate_ci(rate: float, ci) -> str:

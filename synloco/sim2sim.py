@@ -347,11 +347,12 @@ def run(controller, robot: Robot, script: CommandScript, control_dt: float,
 
 
 def _rollout(rows: dict[str, list], dt: float, survived: bool) -> Rollout:
-    """The recorded rows as a one-robot :class:`Rollout` (no planner baseline: ``foot_des_b`` is nan)."""
+    """The recorded rows as a one-robot :class:`Rollout` (no planner baseline or phase: ``foot_des_b`` and
+    ``phase`` are nan)."""
     arr = {k: np.stack([np.asarray(v) for v in values])[:, None] for k, values in rows.items()}
     pitch, roll = M.pitch_roll_from_quat(arr.pop("quat"))
     return Rollout(dt=dt, pitch=pitch, roll=roll, foot_des_b=np.full_like(arr["foot_b"], np.nan),
-                   survived=np.array([survived]), **arr)
+                   phase=np.full(arr["alive"].shape, np.nan), survived=np.array([survived]), **arr)
 
 
 def channel_tracking(r: Rollout) -> dict[str, dict[str, float]]:

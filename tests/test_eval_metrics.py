@@ -325,6 +325,51 @@ def test_falls_by_push_direction_in_the_trunk_frame_by_hand():
         m.falls_by_push_direction(dv, heading[:2], fell)
 
 
+def test_planner_phase_turns_clockwise_from_angle_zero():
+    quarter_turns = np.array([[1.0, 0.0], [0.0, -1.0], [-1.0, 0.0], [0.0, 1.0]]) * 0.2
+    np.testing.assert_allclose(m.planner_phase(quarter_turns), [0.0, 0.25, 0.5, 0.75], atol=1e-12)
+    with pytest.raises(ValueError, match="state must be"):
+        m.planner_phase(np.zeros(3))
+
+
+def test_planner_phase_of_the_shipped_planner_grows_with_time_from_zero():
+    """The planner's phase-0 state reads phase 0, and a quarter of its measured period later about 0.25:
+    the oscillator turns clockwise at a nearly steady rate."""
+    import torch
+
+    from synloco.modules.checkpoint import load_network
+
+    net = load_network()
+    o = net.init_state.to(torch.float64).reshape(1, 2)
+    quarter = round(net.steps_per_cycle / 4)
+    assert m.planner_phase(o.numpy())[0] == pytest.approx(0.0, abs=0.5 / net.steps_per_cycle)
+    for _ in range(quarter):
+        o = net.step(o)
+    assert m.planner_phase(o.numpy())[0] == pytest.approx(quarter / net.steps_per_cycle, abs=0.02)
+
+
+def test_falls_by_push_phase_by_hand():
+    phase = np.array([0.1, 0.2, 0.3, 0.6, 0.6, 0.99])
+    fell = np.array([True, False, False, True, True, False])
+    out = m.falls_by_push_phase(phase, fell)
+    assert [(b["lo"], b["hi"]) for b in out] == [(0.0, 0.25), (0.25, 0.5), (0.5, 0.75), (0.75, 1.0)]
+    assert [b["robots"] for b in out] == [2, 1, 2, 1]
+    assert [b["fall_rate"] for b in out] == [0.5, 0.0, 1.0, 0.0]
+    with pytest.raises(ValueError, match="phase and fell"):
+        m.falls_by_push_phase(phase, fell[:2])
+
+
+def test_push_to_fall_by_hand():
+    alive = np.ones((6, 3), bool)
+    alive[4:, 0] = False  # pushed at sample 1, down from sample 4: 3 samples = 0.06 s
+    alive[1:, 2] = False  # down at sample 1, before its push at sample 3: -0.04 s
+    out = m.push_to_fall_s(alive, np.array([1, 2, 3]), 0.02)
+    np.testing.assert_allclose(out[[0, 2]], [0.06, -0.04])
+    assert math.isnan(out[1])  # robot 1 never fell
+    with pytest.raises(ValueError, match="push_row"):
+        m.push_to_fall_s(alive, np.array([1, 2]), 0.02)
+
+
 def test_cost_of_transport_by_hand():
     # robot 0: P/(mg) 0.5 then 1.5 m/s at 1 m/s -> 1.0; robot 1: its second sample invalid -> 0.2 / 0.5
     power = np.array([[0.5, 0.2], [1.5, 9.0]])

@@ -210,7 +210,8 @@ def test_the_joystick_plot_has_a_panel_per_driven_channel(tmp_path, vy_max, pane
     z = lambda *s: np.zeros((T, N, *s))
     r = E.Rollout(dt=dt, commands=commands, lin_vel=commands * 0.9, ang_vel=commands * 0.9, height=z(),
                   pitch=z(), roll=z(), contact=z(4).astype(bool), foot_w=z(4, 3), foot_b=z(4, 3),
-                  foot_des_b=z(4, 3), specific_power=z(), alive=np.ones((T, N), bool), survived=np.ones(N, bool))
+                  foot_des_b=z(4, 3), specific_power=z(), phase=z(), alive=np.ones((T, N), bool),
+                  survived=np.ones(N, bool))
     png = matplotlib.image.imread(E.plot_joystick(r, tmp_path / "joystick.png"))
     assert png.shape[0] == round(2.5 * panels * E.P.DPI)  # 2.5 inches a panel
 
@@ -259,9 +260,18 @@ def test_a_single_push_run_reports_falls_by_push_size(checkpoint, tmp_path, caps
     assert [d["direction"] for d in directions] == ["forward", "left", "backward", "right"]
     assert sum(d["robots"] for d in directions) == 6
     assert sum(d["robots"] * d["fall_rate"] for d in directions if d["robots"]) == pytest.approx(falls)
-    assert "falls_by_push" not in m["nominal"]  # no push there
+    phases = m["pushes"]["falls_by_push_phase"]  # quarters of the gait cycle at each robot's push
+    assert [(b["lo"], b["hi"]) for b in phases] == [(0.0, 0.25), (0.25, 0.5), (0.5, 0.75), (0.75, 1.0)]
+    assert sum(b["robots"] for b in phases) == 6
+    assert sum(b["robots"] * b["fall_rate"] for b in phases if b["robots"]) == pytest.approx(falls)
+    timing = m["pushes"]["push_to_fall_s"]
+    assert timing["falls"] == round(falls)
+    if timing["falls"]:  # every fall comes after the push, within the run
+        assert 0.0 < timing["median"] <= timing["max"] <= d.settle + d.robustness - interval + 0.06
+    assert "falls_by_push" not in m["nominal"] and "falls_by_push_phase" not in m["nominal"]  # no push there
     report = (tmp_path / "report.md").read_text()
-    assert "push size" in report and "push towards" in report
+    assert "push size" in report and "push towards" in report and "planner phase at the push" in report
+    assert "push to fall" in report
     # what each scenario achieved, not survival alone: speed, its fraction of the command, heading change
     for res in m.values():
         assert res["speed_ratio"] == pytest.approx(res["mean_velocity"] / res["vx_command"])
@@ -305,7 +315,8 @@ def test_yaw_drift_by_hand():
     alive[2:, 2] = False
     r = E.Rollout(dt=0.02, commands=np.zeros((T_, N, 3)), lin_vel=np.zeros((T_, N, 3)), ang_vel=ang, height=z,
                   pitch=z, roll=z, contact=np.zeros((T_, N, 4), bool), foot_w=np.zeros((T_, N, 4, 3)),
-                  foot_b=np.zeros((T_, N, 4, 3)), foot_des_b=np.zeros((T_, N, 4, 3)), specific_power=z, alive=alive,
+                  foot_b=np.zeros((T_, N, 4, 3)), foot_des_b=np.zeros((T_, N, 4, 3)), specific_power=z, phase=z,
+                  alive=alive,
                   survived=alive[-1])
     assert E.yaw_drift(r) == pytest.approx((0.1 + 0.0 + 0.3) / 3)
     assert math.isnan(E.yaw_drift(r.select([2]).after(0.06)))  # nothing alive after its fall

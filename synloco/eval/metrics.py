@@ -648,13 +648,55 @@ def falls_by_push(push_dv, fell, bins=PUSH_BINS) -> list[dict]:
     dv, fell = np.asarray(push_dv, float), np.asarray(fell, bool)
     if dv.ndim != 2 or dv.shape[1] != 2 or fell.shape != dv.shape[:1]:
         raise ValueError(f"push_dv must be (N, 2) and fell (N,), got {dv.shape} and {fell.shape}")
-    size = np.hypot(dv[:, 0], dv[:, 1])
+    return _falls_in_bins(np.hypot(dv[:, 0], dv[:, 1]), fell, bins)
+
+
+def _falls_in_bins(values: np.ndarray, fell: np.ndarray, bins) -> list[dict]:
+    """Fall rate per bin [lo, hi) of ``values`` (N,): [{lo, hi, robots, fall_rate}], nan where empty."""
     out = []
     for lo, hi in zip(bins[:-1], bins[1:]):
-        m = (size >= lo) & (size < hi)
+        m = (values >= lo) & (values < hi)
         out.append({"lo": float(lo), "hi": float(hi), "robots": int(m.sum()),
                     "fall_rate": float(fell[m].mean()) if m.any() else float("nan")})
     return out
+
+
+def planner_phase(state) -> np.ndarray:
+    """Gait phase in [0, 1) of planner states ``state`` (..., 2): the clockwise angle of (o0, o1) from
+    angle 0, over one turn. The SO(2) oscillator turns clockwise and its phase-0 state is the point of
+    its cycle nearest angle 0 (``synloco.modules.oscillator``), so the phase is 0 at an episode's start
+    and grows with time (by angle: the nearly circular cycle turns at a nearly steady rate)."""
+    s = np.asarray(state, float)
+    if s.shape[-1:] != (2,):
+        raise ValueError(f"state must be (..., 2), got {s.shape}")
+    return (-np.arctan2(s[..., 1], s[..., 0]) / (2 * np.pi)) % 1.0
+
+
+PHASE_BINS = (0.0, 0.25, 0.5, 0.75, 1.0)  # quarters of the gait cycle
+
+
+def falls_by_push_phase(phase, fell, bins=PHASE_BINS) -> list[dict]:
+    """Fall rate per bin of the planner phase at the push (one push per robot): [{lo, hi, robots,
+    fall_rate}]. ``phase`` (N,) in [0, 1) (:func:`planner_phase`), ``fell`` (N,) bool."""
+    ph, fell = np.asarray(phase, float), np.asarray(fell, bool)
+    if ph.ndim != 1 or fell.shape != ph.shape:
+        raise ValueError(f"phase and fell must be (N,), got {ph.shape} and {fell.shape}")
+    return _falls_in_bins(ph, fell, bins)
+
+
+def push_to_fall_s(alive, push_row, dt: float) -> np.ndarray:
+    """(N,) seconds from each robot's push to its fall, nan where it did not fall.
+
+    ``alive`` (T, N) bool, False from a robot's first termination on; ``push_row`` (N,) the sample of
+    each robot's push; ``dt`` [s] between samples. The fall is the first sample not alive, so a robot
+    that falls within the push's own step reads ``0``, one that fell before its push a negative time.
+    """
+    a, row = np.asarray(alive, bool), np.asarray(push_row)
+    if a.ndim != 2 or row.shape != a.shape[1:]:
+        raise ValueError(f"alive must be (T, N) and push_row (N,), got {a.shape} and {row.shape}")
+    fell = ~a.all(0)
+    first_down = np.argmin(a, axis=0)
+    return np.where(fell, (first_down - row) * float(dt), np.nan)
 
 
 PUSH_DIRECTIONS = ("forward", "left", "backward", "right")  # 90 deg sectors of the push, centred on each
