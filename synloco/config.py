@@ -40,6 +40,9 @@ class PlannerConfig:
     hip_mean: Optional[float] = None  # [rad] each hip's mean over the cycle; None: the clone's (CPGNetwork.set_hip_mean)
     stance_width: Optional[float] = None  # [m] feet moved out to +-width/2; None: the clone's (set_stance_width)
     symmetric: bool = False  # True: the clone's left-right symmetric part (CPGNetwork.symmetrise); False: the clone
+    # > 0: a 13th action sets the planner's rate to (1 + phase_rate clip(a, -1, 1)) times its own
+    # (synloco.modules.planner.PhaseAdvance); 0: the paper's fixed rhythm and 12 actions
+    phase_rate: float = 0.0
 
 
 @dataclass
@@ -180,6 +183,12 @@ def validate(cfg) -> None:
     if cfg.planner.get("hip_mean") is not None and cfg.planner.get("stance_width") is not None:
         raise ValueError(f"planner.hip_mean={cfg.planner.hip_mean} and planner.stance_width={cfg.planner.stance_width} "
                          "both set the planner's stance: give one of them")
+    rate = cfg.planner.get("phase_rate", 0.0)
+    if not 0.0 <= rate < 1.0:
+        raise ValueError(f"planner.phase_rate must lie in [0, 1) (0: the paper's fixed rhythm), got {rate!r}")
+    if rate > 0 and not cfg.planner.enabled:
+        raise ValueError(f"planner.phase_rate={rate} sets the planner's rate: it needs the planner "
+                         "(planner.enabled=true)")
     if cfg.get("resume") and cfg.get("init_from"):
         raise ValueError(f"resume={cfg.resume!r} continues a run, init_from={cfg.init_from!r} starts a new one "
                          "from its networks: give one of them")

@@ -190,6 +190,9 @@ class DeployablePolicy(nn.Module):
     @classmethod
     def from_loaded(cls, pol, batch_size: int = 1) -> "DeployablePolicy":
         """The deployable module of a :class:`synloco.policy_io.LoadedPolicy` (weights copied)."""
+        if pol.planner is not None and pol.planner.phase_rate > 0:
+            raise ValueError(f"this policy sets its planner's rate (planner.phase_rate={pol.planner.phase_rate}), "
+                             "which the deployable module does not play: it runs the planner at its own rate")
         extra = list(pol.cfg.policy.get("actor_privileged", []) or [])
         if extra:
             raise ValueError(f"this policy's actor reads {extra} (policy.actor_privileged), which the deployable "

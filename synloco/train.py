@@ -68,6 +68,7 @@ def make_planner(cfg: DictConfig) -> GaitPlanner | None:
         planner.network.set_stance_width(cfg.planner.stance_width)
     else:
         planner.network.set_hip_mean(cfg.planner.get("hip_mean"))
+    planner.phase_rate = float(cfg.planner.get("phase_rate", 0.0))
     return planner
 
 
@@ -93,7 +94,8 @@ def make_env(cfg: DictConfig, planner: GaitPlanner | None, num_envs: int | None 
     """
     base = Go1Env(num_envs=num_envs or cfg.algo.num_envs, model=model_config(cfg.env.model),
                   task=task_config(cfg.env.task), nthread=cfg.env.nthread,
-                  seed=cfg.seed if seed is None else seed, action_clip=cfg.env.action_clip)
+                  seed=cfg.seed if seed is None else seed, action_clip=cfg.env.action_clip,
+                  extra_actions=int(planner is not None and planner.phase_rate > 0))
     reward = reward_arguments(cfg, planner, base.control_dt, extra_terms)
     transforms = [InitTracker()]
     if planner is not None:
@@ -468,7 +470,7 @@ def train(cfg: DictConfig) -> dict:
     head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
     cap_std(head, algo.noise_std_max)  # before the first collection (a resumed run may start above the cap)
     mirror_in = input_mirror(input_layout(policy_config(cfg.policy), planner is not None)["actor"])
-    mirror_act = action_mirror()
+    mirror_act = action_mirror(env.action_spec.shape[-1])
 
     frames_per_batch = algo.num_envs * algo.steps_per_env
     remaining = algo.iterations - start_iter

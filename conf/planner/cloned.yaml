@@ -13,3 +13,7 @@ hip_mean: null
 # part, so the left legs play the right legs' mirror image half a cycle later (the dog swings its left
 # thighs 6-10 % wider; synloco.modules.cpg_network.CPGNetwork.symmetrise). false = the clone.
 symmetric: false
+# Extension (not in the paper, whose rhythm is fixed at the clone's 1.5 Hz): > 0 gives the policy a 13th
+# action that sets the planner's rate, (1 + phase_rate clip(a, -1, 1)) times the clone's, at every step
+# (e.g. 0.5: 0.75-2.25 Hz), so a pushed robot may step sooner. 0 = the paper's 12 actions.
+phase_rate: 0.0

@@ -93,8 +93,11 @@ class Go1Env(EnvBase):
         nthread: threads of MuJoCo's batched stepping.
         seed: seed of the task's random draws (commands, spawn, noise, pushes, DR).
         action_clip: actions are clipped to [-action_clip, action_clip].
+        extra_actions: action entries after the 12 joint residuals that the env declares in its
+            ``action_spec`` and does not apply: they are read by modules of the policy (the planner's
+            rate, ``planner.phase_rate``).
 
-    Inputs: ``"action"`` (N, 12) residual; optional ``"q_cpg"`` (N, 12), the planner's
+    Inputs: ``"action"`` (N, 12 + extra_actions), its first 12 the residual; optional ``"q_cpg"`` (N, 12), the planner's
     baseline joint positions (the default pose when absent). Outputs: ``"observation"``
     and every key of :mod:`synloco.keys`. The env's own ``"reward"`` is zero: reward
     terms are transforms (:mod:`synloco.rewards`). A robot whose physics blows up is
@@ -105,7 +108,7 @@ class Go1Env(EnvBase):
 
     def __init__(self, num_envs: int = 16, model: ModelConfig | None = None,
                  task: TaskConfig | None = None, nthread: int = 1, seed: int = 0,
-                 action_clip: float = 10.0, device: str = "cpu"):
+                 action_clip: float = 10.0, extra_actions: int = 0, device: str = "cpu"):
         super().__init__(batch_size=torch.Size([num_envs]), device=device)
         self.model_cfg = model or ModelConfig()
         self.task_cfg = task or TaskConfig()
@@ -115,7 +118,9 @@ class Go1Env(EnvBase):
         self._obs = np.zeros((num_envs, OBS_DIM))
         batch = (num_envs,)
         self.observation_spec = observation_composite(batch)
-        self.action_spec = Bounded(-action_clip, action_clip, (*batch, 12), dtype=torch.float32)
+        if int(extra_actions) < 0:
+            raise ValueError(f"extra_actions must be >= 0, got {extra_actions}")
+        self.action_spec = Bounded(-action_clip, action_clip, (*batch, 12 + int(extra_actions)), dtype=torch.float32)
         self._clip = float(action_clip)
         self.reward_spec = Unbounded((*batch, 1), dtype=torch.float32)
         self.done_spec = Composite(
@@ -182,7 +187,11 @@ class Go1Env(EnvBase):
         return self._outputs(done=zeros, terminated=zeros.clone(), truncated=zeros.clone())
 
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        action = tensordict.get("action").detach().cpu().numpy().clip(-self._clip, self._clip)
+        action = tensordict.get("action")
+        if action.shape[-1] != self.action_spec.shape[-1]:
+            raise ValueError(f"action has {action.shape[-1]} entries; this env takes {self.action_spec.shape[-1]} "
+                             f"(12 joint residuals + {self.action_spec.shape[-1] - 12} extra)")
+        action = action[..., :12].detach().cpu().numpy().clip(-self._clip, self._clip)
         q_base = tensordict.get(K.Q_BASE_INPUT, None)
         q_base = None if q_base is None else q_base.detach().cpu().numpy()
         time_before = self.backend.time().copy()

@@ -19,6 +19,7 @@ Any leading batch shape works.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -38,9 +39,11 @@ from synloco.modules.cpg_network import CPGNetwork
 class GaitPlanner(TensorDictModuleBase):
     """CPG gait planner over TensorDicts; ``network`` is the plain ``CPGNetwork``."""
 
-    def __init__(self, network: CPGNetwork):
+    def __init__(self, network: CPGNetwork, phase_rate: float = 0.0):
         super().__init__()
         self.network = network
+        # > 0: the policy's last action sets the rate (PhaseAdvance rewrites the next state); 0: the paper's
+        self.phase_rate = float(phase_rate)
         self.in_keys = [CPG_STATE, IS_INIT]
         self.out_keys = [CPG_SIGNAL, Q_CPG, ("next", CPG_STATE)]
 
@@ -69,6 +72,36 @@ class GaitPlanner(TensorDictModuleBase):
     def make_tensordict_primer(self) -> TensorDictPrimer:
         """Declares ``cpg_state`` (2,) in the env's specs so it exists (zeros) at reset."""
         return TensorDictPrimer({CPG_STATE: Unbounded(shape=(2,), dtype=torch.float32)}, expand_specs=True)
+
+
+class PhaseAdvance(TensorDictModuleBase):
+    """The planner's rate set by the policy (an extension, not in the paper, whose rhythm is fixed).
+
+    Placed after the actor: reads ``cpg_signal`` (the state the planner used at this step) and the
+    action's last entry ``u``, writes ``("next", "cpg_state")``: one oscillator update, then a
+    further clockwise turn by ``rate u' 2 pi / T`` (``u' = clip(u, -1, 1)``, ``T`` the measured
+    period in updates), so the gait cycle runs at ``1 + rate u'`` times its nominal frequency. At
+    ``u = 0`` the state is the planner's own next state bit for bit. A turn keeps the state on the
+    nearly circular cycle (its radius varies by under 1 %), so the RBF layer reads it as a phase.
+    """
+
+    def __init__(self, network: CPGNetwork, rate: float):
+        super().__init__()
+        if not 0.0 < float(rate) < 1.0:
+            raise ValueError(f"planner.phase_rate must lie in (0, 1) to advance the planner, got {rate}")
+        self.network, self.rate = network, float(rate)
+        self.in_keys = [CPG_SIGNAL, "action"]
+        self.out_keys = [("next", CPG_STATE)]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        o = tensordict.get(CPG_SIGNAL)
+        u = tensordict.get("action")[..., -1].clamp(-1.0, 1.0)
+        turn = self.rate * u * (2.0 * math.pi / self.network.steps_per_cycle)
+        nxt = self.network.step(o)
+        c, s = torch.cos(turn), torch.sin(turn)  # clockwise, as the oscillator turns
+        tensordict.set(("next", CPG_STATE), torch.stack((c * nxt[..., 0] + s * nxt[..., 1],
+                                                         -s * nxt[..., 0] + c * nxt[..., 1]), dim=-1))
+        return tensordict
 
 
 def load_planner(

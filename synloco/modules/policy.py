@@ -25,7 +25,7 @@ from torchrl.modules.distributions import IndependentNormal
 from synloco import keys as K
 from synloco.envs.go1_model import DEFAULT_JOINT_POS
 from synloco.modules.cpg_network import CPGNetwork
-from synloco.modules.planner import GaitPlanner
+from synloco.modules.planner import GaitPlanner, PhaseAdvance
 
 POLICY_INPUT = "policy_input"
 CRITIC_INPUT = "critic_input"
@@ -193,7 +193,8 @@ def critic_extra(cfg: PolicyConfig) -> tuple[str, ...]:
 def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
     """(policy, actor, critic) for ``env`` (a TransformedEnv carrying the planner's primer).
 
-    ``policy`` is the collector's module (planner -> input -> actor); ``actor`` and
+    ``policy`` is the collector's module (planner -> input -> actor, then with ``planner.phase_rate``
+    above 0 :class:`~synloco.modules.planner.PhaseAdvance`, which reads the action's last entry); ``actor`` and
     ``critic`` are what ``ClipPPOLoss`` trains (both start from the planner readout
     so they see the same input on collected data).
     """
@@ -220,6 +221,8 @@ def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
                                   ValueOperator(value_net, in_keys=[CRITIC_INPUT]))
     if planner is None:
         policy = actor
+    elif planner.phase_rate > 0:  # the action's last entry sets the planner's rate
+        policy = TensorDictSequential(planner, actor, PhaseAdvance(planner.network, planner.phase_rate))
     else:
         policy = TensorDictSequential(planner, actor)
     return policy, actor, critic

@@ -70,9 +70,13 @@ def input_mirror(blocks: Sequence[str]) -> torch.Tensor:
     return torch.block_diag(*(BLOCKS[b]() for b in blocks))
 
 
-def action_mirror() -> torch.Tensor:
-    """(12, 12) on the actions (joint offsets from the planner's or the default pose)."""
-    return mirror_matrix()
+def action_mirror(num_actions: int = 12) -> torch.Tensor:
+    """(A, A) on the actions: the 12 joint offsets from the planner's or the default pose, then any
+    entry the mirror image keeps (the planner's rate, ``planner.phase_rate``: the mirrored robot
+    plays the same rhythm half a cycle on)."""
+    if num_actions < 12:
+        raise ValueError(f"the actions hold the 12 joint offsets first, got {num_actions} entries")
+    return torch.block_diag(mirror_matrix(), torch.eye(num_actions - 12))
 
 
 #: what the actor and critic compute from the collected keys: left out of a mirrored batch
@@ -103,7 +107,7 @@ def mirror_batch(batch, init_state: torch.Tensor | None):
         state = torch.where(batch.get(K.IS_INIT), init_state, batch.get(K.CPG_STATE))
         out.set(K.CPG_STATE, -state)
         out.set(K.IS_INIT, torch.zeros_like(batch.get(K.IS_INIT)))
-    m = action_mirror().to(batch.get("action").dtype)
+    m = action_mirror(batch.get("action").shape[-1]).to(batch.get("action").dtype)
     for key in ("action", "loc"):
         out.set(key, batch.get(key) @ m.T)
     out.set("scale", batch.get("scale") @ m.abs().T)

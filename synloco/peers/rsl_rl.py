@@ -117,6 +117,9 @@ def rsl_rl_config(cfg: DictConfig) -> dict:
         if a.get(key, off) != off:
             raise ValueError(f"algo.{key}={a.get(key)!r} has no counterpart in rsl_rl's loop, so only synloco's "
                              f"would train with it; set it to {off!r} to compare the two loops")
+    if cfg.planner.get("phase_rate", 0.0):
+        raise ValueError(f"planner.phase_rate={cfg.planner.phase_rate} needs the planner to read the policy's "
+                         "action, which this wrapper's planner does not; set it to 0 to compare the two loops")
     model = {"class_name": "MLPModel", "activation": p.activation, "obs_normalization": False}
     return {
         "num_steps_per_env": int(a.steps_per_env),
