@@ -213,6 +213,9 @@ def warm_start(data: dict, loss_module, old_layout: dict, new_layout: dict, path
     (``old_layout`` a prefix of ``new_layout``, as :func:`synloco.modules.policy.input_layout`
     gives them, e.g. ``policy.actor_privileged=[base_lin_vel]`` added): their new input columns
     start at zero, so the new policy acts exactly as the checkpoint's until training uses them.
+    Likewise the actor's output may grow by action entries appended at the end (``planner.phase_rate``
+    added): the new rows of its last layer and their biases start at zero (mean 0: the planner's own
+    rate), their log-std at this config's initial value (which the run's std cap then caps).
     """
     for net in ("actor", "critic"):
         old, new = tuple(old_layout[net]), tuple(new_layout[net])
@@ -224,6 +227,8 @@ def warm_start(data: dict, loss_module, old_layout: dict, new_layout: dict, path
         diff = sorted(set(own) ^ set(src))
         raise CheckpointError(f"checkpoint {str(path)!r} has other networks than this config "
                               f"(first differing parameter {diff[0]}; planner on in one and off in the other?)")
+    acts = [(src[k].shape[0], v.shape[0]) for k, v in own.items() if k.startswith("actor") and k.endswith("log_std")]
+    old_act, new_act = acts[0] if acts else (0, 0)
     state, padded = {}, []
     for key, mine in own.items():
         theirs = src[key]
@@ -234,10 +239,16 @@ def warm_start(data: dict, loss_module, old_layout: dict, new_layout: dict, path
             grown = torch.zeros_like(mine)
             grown[:, :theirs.shape[1]] = theirs
             state[key], padded = grown, padded + [key]
+        elif key.startswith("actor") and theirs.ndim == mine.ndim and theirs.shape[1:] == mine.shape[1:] \
+                and (theirs.shape[0], mine.shape[0]) == (old_act, new_act) and old_act < new_act:
+            # the actor's outputs: its last layer's rows, their biases, the log-std
+            grown = mine.detach().clone() if key.endswith("log_std") else torch.zeros_like(mine)
+            grown[:theirs.shape[0]] = theirs
+            state[key], padded = grown, padded + [key]
         else:
             raise CheckpointError(f"checkpoint parameter {key} has shape {tuple(theirs.shape)}, the policy "
                                   f"built from this config has {tuple(mine.shape)}; a warm start can only "
-                                  "widen a first layer's inputs")
+                                  "widen a first layer's inputs or append actions to the actor's output")
     loss_module.load_state_dict(state, strict=False)  # the loss coefficients stay this config's
     return padded
 

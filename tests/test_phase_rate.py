@@ -120,3 +120,37 @@ def test_a_run_with_the_rate_action_trains_evaluates_and_is_refused_by_the_expor
 def _eval_cfg():
     with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
         return compose("evaluate", overrides=["quick=true", "protocols=[fixed]", "num_robots=2", "plots=false"])
+
+
+def test_a_warm_start_appends_the_rate_action_to_a_trained_actor(tiny_policy):
+    """init_from a 12-action checkpoint: the actor's first 12 means are the checkpoint's, the rate's is 0
+    (the planner's own rate) and its std the config's initial one; a wider hidden layer is refused."""
+    import synloco.train as T
+    from synloco.checkpoint import CheckpointError, load_networks, read_checkpoint
+    from synloco.config import policy_config
+    from synloco.modules.policy import make_actor_critic
+
+    from conftest import TINY
+
+    src = tiny_policy("synloco")
+
+    def build(*overrides):
+        cfg = _train_cfg("+experiment=synloco", *TINY, f"init_from={src}", *overrides)
+        planner = T.make_planner(cfg)
+        env = T.make_env(cfg, planner, num_envs=2)
+        _, actor, critic = make_actor_critic(env, policy_config(cfg.policy), planner)
+        return cfg, env, actor, T.ClipPPOLoss(actor, critic)
+
+    cfg, env, actor, loss = build("planner.phase_rate=0.3")
+    padded = T.init_networks(cfg, loss, True)
+    assert sorted(k.rsplit(".", 1)[-1] for k in padded) == ["bias", "log_std", "weight"]
+    _, _, old_actor, old_loss = build()
+    load_networks(read_checkpoint(src), old_loss, src)
+    td = env.reset()
+    new, old = actor(td.clone()), old_actor(td.clone())
+    torch.testing.assert_close(new["loc"][:, :12], old["loc"])
+    assert (new["loc"][:, 12] == 0).all()
+    torch.testing.assert_close(new["scale"][:, 12], torch.full((2,), float(cfg.policy.init_noise_std)))
+    cfg, _, _, loss = build("planner.phase_rate=0.3", "policy.actor_hidden=[600,256,128]")
+    with pytest.raises(CheckpointError, match="append actions to the actor's output"):
+        T.init_networks(cfg, loss, True)
