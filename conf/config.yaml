@@ -27,6 +27,9 @@ policy:
   # the critic also reads the trunk velocity the actor lacks, so it can value velocity
   # tracking. [] = the symmetric critic. Valid keys: synloco.modules.policy.PRIVILEGED.
   critic_privileged: [base_lin_vel]
+  # Both networks also read the H observations before the current one (not in the paper, whose
+  # actor sees one observation): the env's observation_history. 0 = the paper's actor.
+  obs_history: 0
 
 # Hydra writes nothing of its own: a run's folder is run_dir, else runs/go1__<name>__<seed>__<time>
 # (task__experiment__seed__time), holding config.yaml, metrics.jsonl, checkpoints and the wandb run;

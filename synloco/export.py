@@ -193,6 +193,9 @@ class DeployablePolicy(nn.Module):
         if pol.planner is not None and pol.planner.phase_rate > 0:
             raise ValueError(f"this policy sets its planner's rate (planner.phase_rate={pol.planner.phase_rate}), "
                              "which the deployable module does not play: it runs the planner at its own rate")
+        if pol.cfg.policy.get("obs_history", 0):
+            raise ValueError(f"this policy's actor reads its past observations (policy.obs_history="
+                             f"{pol.cfg.policy.obs_history}), which the deployable module does not keep")
         extra = list(pol.cfg.policy.get("actor_privileged", []) or [])
         if extra:
             raise ValueError(f"this policy's actor reads {extra} (policy.actor_privileged), which the deployable "

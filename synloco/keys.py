@@ -12,6 +12,8 @@ Legs are ordered FR, FL, RR, RL; joints per leg (hip abduction, thigh, calf).
 
 # ---- written by the env -------------------------------------------------
 OBSERVATION = "observation"  # (N, 49) noisy, scaled policy input (docs/paper_readings.md Sec. 4)
+OBSERVATION_HISTORY = "observation_history"  # (N, H * 49) the H observations before this one, oldest first
+#   (only with Go1Env(obs_history=H), H > 0; at an episode's start each is its first observation)
 COMMANDS = "commands"  # (N, 3) v*_x [m/s], v*_y [m/s], w*_z [rad/s]
 BASE_LIN_VEL = "base_lin_vel"  # (N, 3) trunk linear velocity, body frame [m/s]
 BASE_ANG_VEL = "base_ang_vel"  # (N, 3) trunk angular velocity, body frame [rad/s]

@@ -95,7 +95,8 @@ def make_env(cfg: DictConfig, planner: GaitPlanner | None, num_envs: int | None 
     base = Go1Env(num_envs=num_envs or cfg.algo.num_envs, model=model_config(cfg.env.model),
                   task=task_config(cfg.env.task), nthread=cfg.env.nthread,
                   seed=cfg.seed if seed is None else seed, action_clip=cfg.env.action_clip,
-                  extra_actions=int(planner is not None and planner.phase_rate > 0))
+                  extra_actions=int(planner is not None and planner.phase_rate > 0),
+                  obs_history=int(cfg.policy.get("obs_history", 0)))
     reward = reward_arguments(cfg, planner, base.control_dt, extra_terms)
     transforms = [InitTracker()]
     if planner is not None:
@@ -405,6 +406,10 @@ def init_networks(cfg: DictConfig, loss_module, has_planner: bool) -> list[str]:
     if old_planner != has_planner:
         raise CheckpointError(f"checkpoint {cfg.init_from!r} was trained with the planner "
                               f"{'on' if old_planner else 'off'}, this config has it {'on' if has_planner else 'off'}")
+    old_h, new_h = int(old.policy.get("obs_history", 0)), int(cfg.policy.obs_history)
+    if old_h and old_h != new_h:
+        raise CheckpointError(f"checkpoint {cfg.init_from!r} reads {old_h} past observations "
+                              f"(policy.obs_history), this config {new_h}; a warm start can add a history, not resize it")
     return warm_start(data, loss_module, input_layout(policy_config(old.policy), old_planner),
                       input_layout(policy_config(cfg.policy), has_planner), cfg.init_from)
 
@@ -469,7 +474,8 @@ def train(cfg: DictConfig) -> dict:
         print(f"networks from {cfg.init_from}" + (f"; zero weights for the new inputs of {padded}" if padded else ""))
     head = next(m for m in actor.modules() if isinstance(m, GaussianHead))
     cap_std(head, algo.noise_std_max)  # before the first collection (a resumed run may start above the cap)
-    mirror_in = input_mirror(input_layout(policy_config(cfg.policy), planner is not None)["actor"])
+    mirror_in = input_mirror(input_layout(policy_config(cfg.policy), planner is not None)["actor"],
+                             obs_history=int(cfg.policy.obs_history))
     mirror_act = action_mirror(env.action_spec.shape[-1])
 
     frames_per_batch = algo.num_envs * algo.steps_per_env

@@ -109,7 +109,9 @@ recipe:
         env.task.slope_deg_range: [0.0, 12.0]
     # The pushes stay at the evaluation's 1.8 m/s: 2.2 m/s from here halved seed 0's falls under fast (7.4 ->
     # 3.5 %; menagerie 9.8 -> 7.8 %) but lost its trot at 0.5 m/s (1-3 of 8 robots) and rolled 2.1-2.6 deg at
-    # 1 m/s (results/recipe/push_max_vel/).
+    # 1 m/s (results/recipe/push_max_vel/). On seed 1, from the gait phase, they left the falls at 6.2 / 12.2 %
+    # (7.9 / 12.6 %; the strongest pushes toppled 10.7 % against 24.8 % under fast) and turned it 36 deg on the
+    # 10 deg uphill against 14-18 (results/recipe/push_max_vel_s1/).
     # Over the last 60 iterations only (a phase at iteration 241) they left the falls at 7.4 / 12.9 % and
     # lost the trot at 0.25 m/s (results/recipe/late_push/).
     # No later phase: 150 iterations of the non-foot termination and pushes every 2.5 s after this one left

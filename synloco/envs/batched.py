@@ -96,6 +96,9 @@ class Go1Env(EnvBase):
         extra_actions: action entries after the 12 joint residuals that the env declares in its
             ``action_spec`` and does not apply: they are read by modules of the policy (the planner's
             rate, ``planner.phase_rate``).
+        obs_history: H > 0 adds ``"observation_history"`` (N, H * 49), the H observations before the current
+            one, oldest first (``policy.obs_history``; not in the paper, whose actor reads one observation).
+            At an episode's start each of them is its first observation.
 
     Inputs: ``"action"`` (N, 12 + extra_actions), its first 12 the residual; optional ``"q_cpg"`` (N, 12), the planner's
     baseline joint positions (the default pose when absent). Outputs: ``"observation"``
@@ -108,7 +111,7 @@ class Go1Env(EnvBase):
 
     def __init__(self, num_envs: int = 16, model: ModelConfig | None = None,
                  task: TaskConfig | None = None, nthread: int = 1, seed: int = 0,
-                 action_clip: float = 10.0, extra_actions: int = 0, device: str = "cpu"):
+                 action_clip: float = 10.0, extra_actions: int = 0, obs_history: int = 0, device: str = "cpu"):
         super().__init__(batch_size=torch.Size([num_envs]), device=device)
         self.model_cfg = model or ModelConfig()
         self.task_cfg = task or TaskConfig()
@@ -116,8 +119,16 @@ class Go1Env(EnvBase):
         self.backend = BatchBackend(self.mj_model, num_envs, nthread=nthread)
         self.task = Go1Task(self.backend, self.task_cfg, self.model_cfg, seed=seed)
         self._obs = np.zeros((num_envs, OBS_DIM))
+        if int(obs_history) != obs_history or obs_history < 0:
+            raise ValueError(f"obs_history must be an integer >= 0 (observations before the current one), "
+                             f"got {obs_history!r}")
+        self.obs_history = int(obs_history)
+        self._hist = np.zeros((num_envs, self.obs_history, OBS_DIM))
         batch = (num_envs,)
         self.observation_spec = observation_composite(batch)
+        if self.obs_history:
+            self.observation_spec[K.OBSERVATION_HISTORY] = Unbounded((*batch, self.obs_history * OBS_DIM),
+                                                                     dtype=torch.float32)
         if int(extra_actions) < 0:
             raise ValueError(f"extra_actions must be >= 0, got {extra_actions}")
         self.action_spec = Bounded(-action_clip, action_clip, (*batch, 12 + int(extra_actions)), dtype=torch.float32)
@@ -160,18 +171,27 @@ class Go1Env(EnvBase):
 
     def get_sim_state(self) -> dict:
         """Physics, task and observation state of every robot (numpy), for exact resume."""
-        return {"backend": self.backend.state_dict(), "task": self.task.state_dict(), "obs": self._obs.copy()}
+        return {"backend": self.backend.state_dict(), "task": self.task.state_dict(), "obs": self._obs.copy(),
+                "hist": self._hist.copy()}
 
     def set_sim_state(self, state: dict) -> None:
         if state["obs"].shape != self._obs.shape:
             raise ValueError(f"saved env state is for {state['obs'].shape[0]} robots with "
                              f"{state['obs'].shape[1]} observations; this env has {self._obs.shape}")
+        hist = state.get("hist", np.zeros((self._obs.shape[0], 0, OBS_DIM)))
+        if hist.shape != self._hist.shape:
+            raise ValueError(f"saved env state holds {hist.shape[1]} past observations per robot; this env "
+                             f"keeps {self.obs_history} (obs_history)")
         self.backend.load_state_dict(state["backend"])
         self.task.load_state_dict(state["task"])
         self._obs[...] = state["obs"]
+        self._hist[...] = hist
 
     def _outputs(self, **extra: torch.Tensor) -> TensorDict:
         out = features_to_tensors(self.task, self._obs)
+        if self.obs_history:
+            n = self._obs.shape[0]
+            out[K.OBSERVATION_HISTORY] = torch.from_numpy(self._hist.reshape(n, -1).astype(np.float32))
         out.update(extra)
         # every value was built here with the env's batch size and device: skip the
         # per-key validation of TensorDict(...) (a quarter of the env's own time per step)
@@ -183,6 +203,7 @@ class Go1Env(EnvBase):
             np.flatnonzero(mask.reshape(-1).cpu().numpy())
         self.task.reset(ids)
         self._obs[ids] = self.task.observation(ids)
+        self._hist[ids] = self._obs[ids, None]
         zeros = torch.zeros((*self.batch_size, 1), dtype=torch.bool)
         return self._outputs(done=zeros, terminated=zeros.clone(), truncated=zeros.clone())
 
@@ -198,6 +219,9 @@ class Go1Env(EnvBase):
         self.task.apply_action(action, q_base)
         self.backend.step(self.task_cfg.n_substeps)
         self.task.after_physics(time_before)
+        if self.obs_history:
+            self._hist[:, :-1] = self._hist[:, 1:]
+            self._hist[:, -1] = self._obs
         self._obs[:] = self.task.observation()
         term = torch.from_numpy(self.task.terminated.copy())[:, None]
         trunc = torch.from_numpy(self.task.truncated.copy())[:, None]

@@ -52,6 +52,14 @@ class PolicyConfig:
     # velocity on purpose (docs/paper_readings.md Sec. 4); base_lin_vel is sim-only (a robot needs an estimator),
     # leg_velocity is the leg-odometry estimate from the actor's own readings
     actor_privileged: tuple[str, ...] = ()
+    # the H observations before the current one, also read by both networks (the env's
+    # "observation_history"); 0 = the paper's actor, which reads the current observation only
+    obs_history: int = 0
+
+    def __post_init__(self):
+        if int(self.obs_history) != self.obs_history or self.obs_history < 0:
+            raise ValueError(f"policy.obs_history must be an integer >= 0 (observations before the current one), "
+                             f"got {self.obs_history!r}")
 
 
 ACTIVATIONS = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
@@ -128,13 +136,14 @@ class PlannerReadout(TensorDictModuleBase):
 
 
 class PolicyInput(TensorDictModuleBase):
-    """Concatenates the env's observation, the planner signals and privileged keys (:data:`PRIVILEGED`).
+    """Concatenates the env's observation, the planner signals, privileged keys (:data:`PRIVILEGED`) and,
+    with ``history``, the env's past observations (``"observation_history"``).
 
     ``option`` names the config field the privileged keys came from, for the error message.
     """
 
     def __init__(self, signals: Sequence[str], privileged: Sequence[str] = (), out_key: str = POLICY_INPUT,
-                 option: str = "actor_privileged"):
+                 option: str = "actor_privileged", history: bool = False):
         super().__init__()
         bad = [s for s in signals if s not in PLANNER_SIGNALS]
         if bad:
@@ -142,9 +151,9 @@ class PolicyInput(TensorDictModuleBase):
         bad = [k for k in privileged if k not in PRIVILEGED]
         if bad:
             raise ValueError(f"Unknown {option} {bad}; valid choices: {list(PRIVILEGED)}")
-        self.signals, self.privileged = tuple(signals), tuple(privileged)
+        self.signals, self.privileged, self.history = tuple(signals), tuple(privileged), bool(history)
         self.in_keys = [K.OBSERVATION] + [K.CPG_SIGNAL if s == "oscillator" else K.Q_CPG for s in signals] \
-            + list(self.privileged)
+            + list(self.privileged) + ([K.OBSERVATION_HISTORY] if self.history else [])
         self.out_keys = [out_key]
         self.register_buffer("default_q", torch.as_tensor(DEFAULT_JOINT_POS, dtype=torch.float32))
 
@@ -154,6 +163,8 @@ class PolicyInput(TensorDictModuleBase):
             parts.append(td.get(K.CPG_SIGNAL) if s == "oscillator" else td.get(K.Q_CPG) - self.default_q)
         for k in self.privileged:
             parts.append(td.get(k).to(torch.float32) * PRIVILEGED[k])
+        if self.history:
+            parts.append(td.get(K.OBSERVATION_HISTORY))
         td.set(self.out_keys[0], torch.cat(parts, -1))
         return td
 
@@ -180,13 +191,15 @@ class GaussianHead(nn.Module):
 def input_layout(cfg: PolicyConfig, planner: bool) -> dict[str, tuple[str, ...]]:
     """The order of the actor's and critic's input blocks, as :func:`make_actor_critic` builds them."""
     signals = tuple(cfg.planner_signal) if planner else ()
-    return {"actor": (K.OBSERVATION, *signals, *cfg.actor_privileged),
-            "critic": (K.OBSERVATION, *signals, *critic_extra(cfg))}
+    history = (K.OBSERVATION_HISTORY,) if cfg.obs_history else ()
+    return {"actor": (K.OBSERVATION, *signals, *cfg.actor_privileged, *history),
+            "critic": (K.OBSERVATION, *signals, *critic_extra(cfg), *history)}
 
 
 def critic_extra(cfg: PolicyConfig) -> tuple[str, ...]:
-    """The critic's keys after the actor's observation: its own, then the actor's others (an input
-    added to the actor's lands after the critic's, so a warm start only appends)."""
+    """The critic's privileged keys after the actor's observation: its own, then the actor's others (an input
+    added to the actor's lands after the critic's, so a warm start only appends); the observation history,
+    when read, comes last in both networks."""
     return tuple(cfg.critic_privileged) + tuple(k for k in cfg.actor_privileged if k not in cfg.critic_privileged)
 
 
@@ -199,7 +212,7 @@ def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
     so they see the same input on collected data).
     """
     signals = cfg.planner_signal if planner is not None else ()
-    to_input = PolicyInput(signals, cfg.actor_privileged)
+    to_input = PolicyInput(signals, cfg.actor_privileged, history=cfg.obs_history > 0)
     probe = env.fake_tensordict()
     if planner is not None:
         PlannerReadout(planner.network)(probe)
@@ -213,7 +226,8 @@ def make_actor_critic(env, cfg: PolicyConfig, planner: GaitPlanner | None):
         TensorDictSequential(*prefix, to_input, dist_params),
         in_keys=["loc", "scale"], out_keys=["action"], spec=env.action_spec,
         distribution_class=IndependentNormal, return_log_prob=True)
-    to_critic_input = PolicyInput(signals, critic_extra(cfg), out_key=CRITIC_INPUT, option="critic_privileged")
+    to_critic_input = PolicyInput(signals, critic_extra(cfg), out_key=CRITIC_INPUT, option="critic_privileged",
+                                  history=cfg.obs_history > 0)
     n_critic_in = to_critic_input(probe).get(CRITIC_INPUT).shape[-1]
     value_net = _mlp(1, cfg.critic_hidden, cfg.activation)
     value_net(torch.zeros(1, n_critic_in))

@@ -26,6 +26,7 @@ from typing import Sequence
 import torch
 
 from synloco import keys as K
+from synloco.envs.task import OBS_DIM
 from synloco.modules.kinematics import MIRROR_LEGS, mirror_matrix
 from synloco.modules.policy import CRITIC_INPUT, PLANNER_SIGNALS, POLICY_INPUT
 
@@ -62,12 +63,20 @@ BLOCKS = {
 }
 
 
-def input_mirror(blocks: Sequence[str]) -> torch.Tensor:
-    """(D, D) on an input made of ``blocks`` in this order (``input_layout(...)["actor"]``)."""
-    bad = [b for b in blocks if b not in BLOCKS]
+def history_mirror(frames: int) -> torch.Tensor:
+    """(49 H, 49 H) on the observation history (``policy.obs_history = H``): each past observation mirrored."""
+    return torch.block_diag(*[observation_mirror()] * frames) if frames else torch.zeros(0, 0)
+
+
+def input_mirror(blocks: Sequence[str], obs_history: int = 0) -> torch.Tensor:
+    """(D, D) on an input made of ``blocks`` in this order (``input_layout(...)["actor"]``); a
+    ``"observation_history"`` block holds ``obs_history`` observations."""
+    bad = [b for b in blocks if b not in BLOCKS and b != K.OBSERVATION_HISTORY]
     if bad:
-        raise ValueError(f"no mirror image known for the input block(s) {bad}; valid blocks: {sorted(BLOCKS)}")
-    return torch.block_diag(*(BLOCKS[b]() for b in blocks))
+        raise ValueError(f"no mirror image known for the input block(s) {bad}; valid blocks: "
+                         f"{sorted([*BLOCKS, K.OBSERVATION_HISTORY])}")
+    return torch.block_diag(*(history_mirror(obs_history) if b == K.OBSERVATION_HISTORY else BLOCKS[b]()
+                              for b in blocks))
 
 
 def action_mirror(num_actions: int = 12) -> torch.Tensor:
@@ -90,8 +99,8 @@ def mirror_batch(batch, init_state: torch.Tensor | None):
     """The mirror image of a batch of collected frames (PPO's, one frame per row), for rsl_rl's symmetry
     data augmentation: the same transitions seen from the mirrored robot.
 
-    The networks' inputs are mirrored where they are read from: the observation and the privileged keys
-    present (:data:`BLOCKS`), and the planner's state o -> -o (``init_state``, the planner's phase-0
+    The networks' inputs are mirrored where they are read from: the observation, the privileged keys
+    present (:data:`BLOCKS`) and the observation history, and the planner's state o -> -o (``init_state``, the planner's phase-0
     state, stands in where ``is_init`` is set; None without a planner), from which the actor and critic
     recompute the planner's signals. The action and the collecting distribution's mean mirror by
     :func:`action_mirror`, its std by the same permutation. The advantage, the return and the action's
@@ -103,6 +112,9 @@ def mirror_batch(batch, init_state: torch.Tensor | None):
         if key in batch.keys():
             x = batch.get(key)
             out.set(key, x @ BLOCKS[key]().to(x.dtype).T)
+    if K.OBSERVATION_HISTORY in batch.keys():
+        x = batch.get(K.OBSERVATION_HISTORY)
+        out.set(K.OBSERVATION_HISTORY, x @ history_mirror(x.shape[-1] // OBS_DIM).to(x.dtype).T)
     if init_state is not None:
         state = torch.where(batch.get(K.IS_INIT), init_state, batch.get(K.CPG_STATE))
         out.set(K.CPG_STATE, -state)

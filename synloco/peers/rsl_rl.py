@@ -55,9 +55,10 @@ class RslRlGo1Env(VecEnv):
     def __init__(self, env, planner, policy_cfg):
         self.env, self.planner = env, planner
         signals = policy_cfg.planner_signal if planner is not None else ()
-        self.actor_input = PolicyInput(signals, policy_cfg.actor_privileged)
+        history = policy_cfg.obs_history > 0
+        self.actor_input = PolicyInput(signals, policy_cfg.actor_privileged, history=history)
         self.critic_input = PolicyInput(signals, critic_extra(policy_cfg), out_key=CRITIC_INPUT,
-                                        option="critic_privileged")
+                                        option="critic_privileged", history=history)
         self.num_envs = int(env.batch_size[0])
         self.num_actions = int(env.action_spec.shape[-1])
         self.max_episode_length = int(env.base_env.task.max_steps)
