@@ -68,15 +68,19 @@ def history_mirror(frames: int) -> torch.Tensor:
     return torch.block_diag(*[observation_mirror()] * frames) if frames else torch.zeros(0, 0)
 
 
+def _block_mirror(block: str, width: int) -> torch.Tensor:
+    """The mirror of one input block; the history's size is read off its ``width``."""
+    return history_mirror(width // OBS_DIM) if block == K.OBSERVATION_HISTORY else BLOCKS[block]()
+
+
 def input_mirror(blocks: Sequence[str], obs_history: int = 0) -> torch.Tensor:
     """(D, D) on an input made of ``blocks`` in this order (``input_layout(...)["actor"]``); a
     ``"observation_history"`` block holds ``obs_history`` observations."""
-    bad = [b for b in blocks if b not in BLOCKS and b != K.OBSERVATION_HISTORY]
+    valid = (*BLOCKS, K.OBSERVATION_HISTORY)
+    bad = [b for b in blocks if b not in valid]
     if bad:
-        raise ValueError(f"no mirror image known for the input block(s) {bad}; valid blocks: "
-                         f"{sorted([*BLOCKS, K.OBSERVATION_HISTORY])}")
-    return torch.block_diag(*(history_mirror(obs_history) if b == K.OBSERVATION_HISTORY else BLOCKS[b]()
-                              for b in blocks))
+        raise ValueError(f"no mirror image known for the input block(s) {bad}; valid blocks: {sorted(valid)}")
+    return torch.block_diag(*(_block_mirror(b, obs_history * OBS_DIM) for b in blocks))
 
 
 def action_mirror(num_actions: int = 12) -> torch.Tensor:
@@ -92,7 +96,7 @@ def action_mirror(num_actions: int = 12) -> torch.Tensor:
 _DERIVED = (K.CPG_SIGNAL, K.Q_CPG, POLICY_INPUT, CRITIC_INPUT)
 #: the collected keys an input block is read as it is (synloco.modules.policy.PolicyInput); the planner's
 #: blocks are recomputed from its mirrored state
-_RAW_KEYS = tuple(k for k in BLOCKS if k not in PLANNER_SIGNALS)
+_RAW_KEYS = tuple(k for k in BLOCKS if k not in PLANNER_SIGNALS) + (K.OBSERVATION_HISTORY,)
 
 
 def mirror_batch(batch, init_state: torch.Tensor | None):
@@ -100,8 +104,8 @@ def mirror_batch(batch, init_state: torch.Tensor | None):
     data augmentation: the same transitions seen from the mirrored robot.
 
     The networks' inputs are mirrored where they are read from: the observation, the privileged keys
-    present (:data:`BLOCKS`) and the observation history, and the planner's state o -> -o (``init_state``, the planner's phase-0
-    state, stands in where ``is_init`` is set; None without a planner), from which the actor and critic
+    present (:data:`BLOCKS`) and the observation history, and the planner's state o -> -o (``init_state``,
+    the planner's phase-0 state, stands in where ``is_init`` is set; None without a planner), from which the actor and critic
     recompute the planner's signals. The action and the collecting distribution's mean mirror by
     :func:`action_mirror`, its std by the same permutation. The advantage, the return and the action's
     log-probability under the collecting policy stay (they are the original frame's: exact for a
@@ -111,10 +115,7 @@ def mirror_batch(batch, init_state: torch.Tensor | None):
     for key in _RAW_KEYS:
         if key in batch.keys():
             x = batch.get(key)
-            out.set(key, x @ BLOCKS[key]().to(x.dtype).T)
-    if K.OBSERVATION_HISTORY in batch.keys():
-        x = batch.get(K.OBSERVATION_HISTORY)
-        out.set(K.OBSERVATION_HISTORY, x @ history_mirror(x.shape[-1] // OBS_DIM).to(x.dtype).T)
+            out.set(key, x @ _block_mirror(key, x.shape[-1]).to(x.dtype).T)
     if init_state is not None:
         state = torch.where(batch.get(K.IS_INIT), init_state, batch.get(K.CPG_STATE))
         out.set(K.CPG_STATE, -state)
