@@ -32,11 +32,19 @@ PROFILE_STEPS = 1500  # updates to settle them (radial error ~0.98^steps for alp
 PROFILE_HARMONICS = 24  # Fourier harmonics of r(theta)
 
 
+def rotate_clockwise(o: torch.Tensor, cos: torch.Tensor, sin: torch.Tensor) -> torch.Tensor:
+    """States ``o`` (..., 2) turned clockwise, ``R(phi) o``, by the angle whose cosine and sine are given.
+
+    ``cos`` and ``sin`` broadcast against ``o[..., 0]``: 0-d for one angle, or one angle per state.
+    """
+    o0, o1 = o[..., 0], o[..., 1]
+    return torch.stack((cos * o0 + sin * o1, -sin * o0 + cos * o1), dim=-1)
+
+
 def so2_step(o: torch.Tensor, alpha: float, phi: float) -> torch.Tensor:
     """One oscillator update for states ``o`` of shape (..., 2) (SYNLOCO Eq. 1)."""
-    c, s = math.cos(phi), math.sin(phi)
-    o0, o1 = o[..., 0], o[..., 1]
-    return torch.tanh(alpha * torch.stack((c * o0 + s * o1, -s * o0 + c * o1), dim=-1))
+    cs = torch.tensor([math.cos(phi), math.sin(phi)], dtype=o.dtype, device=o.device)
+    return torch.tanh(alpha * rotate_clockwise(o, cs[0], cs[1]))
 
 
 class SO2Oscillator(nn.Module):

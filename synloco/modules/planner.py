@@ -34,6 +34,7 @@ from synloco.keys import CPG_SIGNAL, CPG_STATE, IS_INIT, Q_CPG
 from synloco.modules.checkpoint import DEFAULT_WEIGHTS, load_network
 from synloco.modules.cpg_config import CPGConfig
 from synloco.modules.cpg_network import CPGNetwork
+from synloco.modules.oscillator import rotate_clockwise
 
 
 class GaitPlanner(TensorDictModuleBase):
@@ -97,10 +98,8 @@ class PhaseAdvance(TensorDictModuleBase):
         o = tensordict.get(CPG_SIGNAL)
         u = tensordict.get("action")[..., -1].clamp(-1.0, 1.0)
         turn = self.rate * u * (2.0 * math.pi / self.network.steps_per_cycle)
-        nxt = self.network.step(o)
-        c, s = torch.cos(turn), torch.sin(turn)  # clockwise, as the oscillator turns
-        tensordict.set(("next", CPG_STATE), torch.stack((c * nxt[..., 0] + s * nxt[..., 1],
-                                                         -s * nxt[..., 0] + c * nxt[..., 1]), dim=-1))
+        nxt = rotate_clockwise(self.network.step(o), torch.cos(turn), torch.sin(turn))  # as the oscillator turns
+        tensordict.set(("next", CPG_STATE), nxt)
         return tensordict
 
 
