@@ -7,22 +7,24 @@ raw sensor readings to the *filtered* joint PD targets of Fig. 2 (docs/paper_rea
              velocity (3, body frame [rad/s]), projected gravity (3, unit, body
              frame), joint positions (12 [rad]), joint velocities (12 [rad/s]),
              foot contacts (4, 0/1), legs FR, FL, RR, RL
-    state:   oscillator state o (2), last action a_{t-1} (12), filter state s (12)
+    state:   oscillator state o (2), last action a_{t-1} (12), filter state s (12) and, for a
+             policy trained with ``policy.obs_history=H``, the H observations before this one
     output:  s_t = alpha q_t + (1 - alpha) s_{t-1}, q_t = q_base + action_scale a_t [rad]
 
 with ``q_base`` the planner's q_CPG (or the default pose for the no-CPG
 ablation). It builds the 49-dim observation exactly as
 :meth:`synloco.envs.task.Go1Task.observation` (the training config's scales, no
-noise: the robot's sensors bring their own), appends the planner signal as
-:class:`synloco.modules.policy.PolicyInput` does, and runs the actor's mean.
+noise: the robot's sensors bring their own), appends the planner signal and the
+observation history as :class:`synloco.modules.policy.PolicyInput` does, and runs the actor's mean.
 The first call after construction or :meth:`DeployablePolicy.reset` is an
 episode start, as in the env: the planner restarts at its phase-0 state, the
-last action is zero and the filter starts at the measured joint positions.
+last action is zero, the filter starts at the measured joint positions and
+each past observation is the first one.
 
 Faults: the module never returns a NaN or inf target. A robot whose readings
 hold a NaN or inf (or whose new target would not be finite, e.g. after an inf
 command) keeps its last finite target, and its state (planner phase, last
-action, filter) does not advance; ``module.fault`` (B,) is True for it after
+action, filter, history) does not advance; ``module.fault`` (B,) is True for it after
 that call and ``module.fault_count`` (B,) counts such calls since the last
 reset. The next valid reading continues from the held state. At an episode
 start without finite joint positions the held target is the default standing
@@ -44,6 +46,7 @@ import torch
 from torch import nn
 
 from synloco.envs.go1_model import DEFAULT_JOINT_POS
+from synloco.envs.task import OBS_DIM
 from synloco.keys import JOINT_NAMES, LEG_NAMES
 from synloco.modules.policy import PLANNER_SIGNALS, GaussianHead
 
@@ -84,6 +87,7 @@ class DeployablePolicy(nn.Module):
         action_scale: rad per unit action; filter_alpha: s_t = alpha q_t + (1 - alpha) s_{t-1};
         action_clip: |a| limit applied before the residual (as the env does);
         scale_lin_cmd, scale_ang, scale_joint_vel: the observation scales (docs/paper_readings.md Sec. 4).
+        obs_history: past observations the actor reads after the current one (``policy.obs_history``).
     """
 
     signals: List[str]  # declared for TorchScript (empty without a planner); no postponed annotations here
@@ -91,13 +95,15 @@ class DeployablePolicy(nn.Module):
     def __init__(self, planner: Optional[Planner], actor: nn.Module, signals: tuple[str, ...],
                  batch_size: int = 1, action_scale: float = 0.25, filter_alpha: float = 0.7,
                  action_clip: float = 10.0, scale_lin_cmd: float = 2.0, scale_ang: float = 0.25,
-                 scale_joint_vel: float = 0.05):
+                 scale_joint_vel: float = 0.05, obs_history: int = 0):
         super().__init__()
         bad = [s for s in signals if s not in PLANNER_SIGNALS]
         if bad:
             raise ValueError(f"Unknown planner_signal {bad}; valid choices: {list(PLANNER_SIGNALS)}")
         if batch_size < 1:
             raise ValueError(f"batch_size must be >= 1, got {batch_size!r}")
+        if int(obs_history) != obs_history or obs_history < 0:
+            raise ValueError(f"obs_history must be an integer >= 0, got {obs_history!r}")
         self.has_planner = planner is not None
         self.planner = planner if planner is not None else _NoPlanner()
         self.actor = actor
@@ -113,6 +119,8 @@ class DeployablePolicy(nn.Module):
         self.register_buffer("cpg_state", torch.zeros(batch_size, 2))
         self.register_buffer("last_action", torch.zeros(batch_size, 12))
         self.register_buffer("filtered", torch.zeros(batch_size, 12))
+        self.obs_history = int(obs_history)
+        self.register_buffer("history", torch.zeros(batch_size, self.obs_history, OBS_DIM))  # oldest first
         self.register_buffer("started", torch.zeros((), dtype=torch.bool))
         self.register_buffer("fault", torch.zeros(batch_size, dtype=torch.bool))  # held at the last call
         self.register_buffer("fault_count", torch.zeros(batch_size, dtype=torch.int64))  # held calls since reset
@@ -168,12 +176,14 @@ class DeployablePolicy(nn.Module):
             self.last_action.zero_()
             known = torch.isfinite(joint_pos).all(-1, keepdim=True)
             self.filtered.copy_(torch.where(known, joint_pos, self.default_q.expand_as(joint_pos)))
+            self.history.copy_(obs.unsqueeze(1).expand_as(self.history))
             self.started.fill_(True)
         o = self.cpg_state.clone()
         q_cpg, o_next = self.planner(o)
         parts = [obs]
         for signal in self.signals:  # as PolicyInput: (o0, o1) and q_cpg - q_default
             parts.append(o if signal == "oscillator" else q_cpg - self.default_q)
+        parts.append(self.history.flatten(1))  # as the env's observation_history (none for H = 0)
         action = self.actor(torch.cat(parts, -1)).clamp(-self.action_clip, self.action_clip)
         q_base = q_cpg if self.has_planner else self.default_q.expand_as(action)
         q = q_base + self.action_scale * action
@@ -182,6 +192,9 @@ class DeployablePolicy(nn.Module):
         self.filtered.copy_(torch.where(ok, filtered, self.filtered))
         self.last_action.copy_(torch.where(ok, action, self.last_action))
         self.cpg_state.copy_(torch.where(ok, o_next, self.cpg_state))
+        if self.obs_history > 0:
+            shifted = torch.cat([self.history[:, 1:], obs.unsqueeze(1)], 1)
+            self.history.copy_(torch.where(ok.unsqueeze(-1), shifted, self.history))
         self.fault.copy_(~ok.squeeze(-1))
         self.fault_count.add_(self.fault.to(torch.int64))
         out = self.filtered.clone()
@@ -193,9 +206,6 @@ class DeployablePolicy(nn.Module):
         if pol.planner is not None and pol.planner.phase_rate > 0:
             raise ValueError(f"this policy sets its planner's rate (planner.phase_rate={pol.planner.phase_rate}), "
                              "which the deployable module does not play: it runs the planner at its own rate")
-        if pol.cfg.policy.get("obs_history", 0):
-            raise ValueError(f"this policy's actor reads its past observations (policy.obs_history="
-                             f"{pol.cfg.policy.obs_history}), which the deployable module does not keep")
         extra = list(pol.cfg.policy.get("actor_privileged", []) or [])
         if extra:
             raise ValueError(f"this policy's actor reads {extra} (policy.actor_privileged), which the deployable "
@@ -210,7 +220,8 @@ class DeployablePolicy(nn.Module):
         module = cls(_copy(planner) if planner is not None else None, actor, signals, batch_size=batch_size,
                      action_scale=task.action_scale, filter_alpha=task.filter_alpha,
                      action_clip=pol.cfg.env.action_clip, scale_lin_cmd=task.scale_lin_cmd,
-                     scale_ang=task.scale_ang, scale_joint_vel=task.scale_joint_vel)
+                     scale_ang=task.scale_ang, scale_joint_vel=task.scale_joint_vel,
+                     obs_history=int(pol.cfg.policy.get("obs_history", 0)))
         module.control_dt = float(pol.cfg.env.model.timestep) * int(task.n_substeps)
         return module.eval()
 
@@ -242,6 +253,7 @@ def metadata(pol, module: DeployablePolicy) -> dict:
         "checkpoint": str(pol.path), "iteration": pol.iteration, "frames": pol.frames,
         "experiment": str(pol.cfg.name), "planner": module.has_planner,
         "control_dt_s": module.control_dt, "batch_size": int(module.cpg_state.shape[0]),
+        "obs_history": module.obs_history,
         "inputs": [{"name": n, "size": s, "unit": u} for n, s, u in INPUTS],
         "output": "filtered PD joint targets s_t [rad] (12), for Kp=75, Kd=1.5 joint PD",
         "faults": "a robot with a NaN or inf reading keeps its last finite target; module.fault (B,) flags it",

@@ -39,6 +39,9 @@ TINY = ["algo.num_envs=8", "algo.steps_per_env=8", "algo.num_minibatches=2", "al
         "algo.iterations=1", "logger.mode=disabled", "logger.progress=false", "torch_threads=1",
         "env.nthread=1", "checkpoint_every=0"]
 
+#: a run whose networks also read the 3 observations before the current one, with the mirror loss and batch
+HISTORY = ("policy.obs_history=3", "algo.symmetry_coef=1.0", "algo.augment_symmetry=true")
+
 
 @pytest.fixture(scope="session")
 def tiny_policy(tmp_path_factory):

@@ -15,6 +15,8 @@ from synloco.evaluate import act
 from synloco.export import INPUTS, DeployablePolicy, export_policy, load_exported, save_exported
 from synloco.policy_io import load_policy, make_eval_env
 
+from conftest import HISTORY
+
 REPO = Path(__file__).resolve().parents[1]
 READINGS = (K.COMMANDS, K.BASE_ANG_VEL, K.PROJECTED_GRAVITY, K.JOINT_POS, K.JOINT_VEL, K.FOOT_CONTACT)
 COMMANDS = torch.tensor([[0.5, 0.0, 0.0], [1.0, 0.0, 0.5], [0.0, 0.3, -0.5]])
@@ -44,10 +46,11 @@ def checkpoints(tiny_policy):
     """One-iteration policies of the real trainer: ``{"synloco": path, "ablation_no_cpg": path, ...}``."""
     paths = {exp: tiny_policy(exp) for exp in ("synloco", "ablation_no_cpg")}
     paths["synloco_stance"] = tiny_policy("synloco", "planner.stance_width=0.2535")  # the planner's joint offset
+    paths["synloco_history"] = tiny_policy("synloco", *HISTORY)  # the actor reads 3 past observations
     return paths
 
 
-@pytest.mark.parametrize("experiment", ["synloco", "ablation_no_cpg", "synloco_stance"])
+@pytest.mark.parametrize("experiment", ["synloco", "ablation_no_cpg", "synloco_stance", "synloco_history"])
 def test_exported_reproduces_env_targets_over_steps(checkpoints, experiment):
     pol = load_policy(checkpoints[experiment])
     seq, targets, observations = env_sequence(pol, steps=25)

@@ -10,7 +10,7 @@ from synloco.envs.task import OBS_DIM
 from synloco.modules.policy import GaussianHead, PolicyConfig
 from synloco.modules.symmetry import history_mirror, input_mirror, observation_mirror
 
-from conftest import REPO, TINY
+from conftest import HISTORY, REPO, TINY
 
 H = 3
 
@@ -38,6 +38,23 @@ def test_the_history_holds_the_observations_before_this_one_oldest_first():
     td = env.step(td.set("action", torch.randn(3, 12) * 0.3))["next"]
     torch.testing.assert_close(_frames(td)[0], first.expand(H, -1), rtol=0, atol=0)
     torch.testing.assert_close(_frames(td)[1:], torch.stack(seen[-H:], 1)[1:], rtol=0, atol=0)
+
+
+def test_commands_imposed_at_an_episode_start_are_in_every_frame_and_later_only_in_the_new_one():
+    """At a reset each frame is the first observation, which ``set_commands`` rewrites (the actor never saw
+    the drawn commands); after a step the frames are the past and keep the commands the actor saw."""
+    env = Go1Env(num_envs=2, seed=5, obs_history=H)
+    td = env.reset()
+    env.set_commands([[0.5, 0.0, 0.0], [1.0, 0.2, -0.5]], td)
+    obs = td.get(K.OBSERVATION)
+    torch.testing.assert_close(_frames(td), obs[:, None].expand(-1, H, -1), rtol=0, atol=0)
+    assert obs[1, :3].tolist() == pytest.approx([2.0, 0.4, -0.125])  # scale_lin_cmd 2, scale_ang 0.25
+    td = env.step(td.set("action", torch.zeros(2, 12)))["next"]
+    seen = td.get(K.OBSERVATION)[:, :3].clone()
+    env.set_commands([[0.0, 0.0, 1.0]] * 2, td)
+    torch.testing.assert_close(td.get(K.OBSERVATION)[:, :3], torch.tensor([[0.0, 0.0, 0.25]] * 2))
+    torch.testing.assert_close(_frames(td)[:, -1], obs, rtol=0, atol=0)  # the frame before: as it was seen
+    torch.testing.assert_close(seen, obs[:, :3], rtol=0, atol=0)
 
 
 def test_the_saved_state_carries_the_history_and_a_mismatch_is_refused():
@@ -70,7 +87,7 @@ def test_the_history_mirrors_frame_by_frame():
     assert full.shape == (OBS_DIM + 2 + H * OBS_DIM,) * 2
 
 
-def test_a_run_with_a_history_trains_evaluates_warm_starts_and_is_refused_by_the_export(tiny_policy):
+def test_a_run_with_a_history_trains_evaluates_and_warm_starts(tiny_policy):
     """The real trainer with the mirror loss and the mirrored batch; the networks are 3 x 49 inputs wider; a
     warm start adds a history to a checkpoint without one (zero columns: the same actions) but does not
     resize one."""
@@ -78,20 +95,17 @@ def test_a_run_with_a_history_trains_evaluates_warm_starts_and_is_refused_by_the
     import synloco.train as T
     from synloco.checkpoint import CheckpointError
     from synloco.config import policy_config
-    from synloco.export import DeployablePolicy
     from synloco.modules.policy import make_actor_critic
     from synloco.policy_io import load_policy, make_eval_env
 
-    hist = [f"policy.obs_history={H}", "algo.symmetry_coef=1.0", "algo.augment_symmetry=true"]
-    pol, plain = load_policy(tiny_policy("synloco", *hist)), load_policy(tiny_policy("synloco"))
+    assert HISTORY[0] == f"policy.obs_history={H}"
+    pol, plain = load_policy(tiny_policy("synloco", *HISTORY)), load_policy(tiny_policy("synloco"))
     heads = [next(m for m in p.actor.modules() if isinstance(m, GaussianHead)) for p in (pol, plain)]
     width = [next(m for m in h.modules() if isinstance(m, torch.nn.Linear)).in_features for h in heads]
     assert width[0] - width[1] == H * OBS_DIM
     env = make_eval_env(pol, 2)
     td = E.act(pol, env.reset())
     assert td[K.OBSERVATION_HISTORY].shape == (2, H * OBS_DIM) and torch.isfinite(td["action"]).all()
-    with pytest.raises(ValueError, match=r"reads its past observations \(policy.obs_history=3\)"):
-        DeployablePolicy.from_loaded(pol)
 
     def build(src, h):
         with initialize_config_dir(config_dir=str(REPO / "conf"), version_base=None):
@@ -108,6 +122,6 @@ def test_a_run_with_a_history_trains_evaluates_warm_starts_and_is_refused_by_the
     actions = actor(td.clone())["loc"]
     td.set(K.OBSERVATION_HISTORY, torch.randn_like(td[K.OBSERVATION_HISTORY]))
     torch.testing.assert_close(actor(td)["loc"], actions)  # the history's weights start at zero
-    cfg, _, _, loss = build(tiny_policy("synloco", *hist), H + 1)
+    cfg, _, _, loss = build(tiny_policy("synloco", *HISTORY), H + 1)
     with pytest.raises(CheckpointError, match="reads 3 past observations"):
         T.init_networks(cfg, loss, True)

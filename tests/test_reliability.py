@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 import torch
 import yaml
-from conftest import TINY
+from conftest import HISTORY, TINY
 from hydra import compose, initialize_config_dir
 
 import synloco.train as T
@@ -125,8 +125,10 @@ def _standing(n: int = 2) -> list[torch.Tensor]:
             q.expand(n, 12).clone(), torch.zeros(n, 12), torch.ones(n, 4)]
 
 
-def test_the_exported_controller_holds_its_last_finite_target_on_a_bad_reading(tiny_policy):
-    pol = load_policy(tiny_policy("synloco"))
+@pytest.mark.parametrize("overrides", [(), HISTORY], ids=["plain", "history"])
+def test_the_exported_controller_holds_its_last_finite_target_on_a_bad_reading(tiny_policy, overrides):
+    """The held state includes the observation history: a faulty reading never enters it."""
+    pol = load_policy(tiny_policy("synloco", *overrides))
     faulty, clean = export_policy(pol, batch_size=2), export_policy(pol, batch_size=2)
     faults = {2: (4, 1, 3, float("nan")), 4: (0, 0, 0, float("inf"))}  # step: (input, robot, column, value)
     out, ref, flags = [], [], []

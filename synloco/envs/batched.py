@@ -124,6 +124,7 @@ class Go1Env(EnvBase):
                              f"got {obs_history!r}")
         self.obs_history = int(obs_history)
         self._hist = np.zeros((num_envs, self.obs_history, OBS_DIM))
+        self._fresh = np.zeros(num_envs, dtype=bool)  # reset and not stepped yet: the history repeats this obs
         batch = (num_envs,)
         self.observation_spec = observation_composite(batch)
         if self.obs_history:
@@ -154,7 +155,9 @@ class Go1Env(EnvBase):
 
         Also rewrites the command part of ``tensordict``'s ``"observation"`` and
         ``"commands"`` (the env's latest output), so the next action already sees
-        them. Set ``task.command_resample_s`` large to stop the task resampling.
+        them, and, for robots not stepped since their reset, of the observation
+        history (there each past frame is the first observation, which now holds
+        these commands). Set ``task.command_resample_s`` large to stop the task resampling.
         """
         cmd = np.asarray(commands, dtype=np.float64).reshape(self.batch_size[0], 3)
         require_finite("commands", cmd)
@@ -163,16 +166,21 @@ class Go1Env(EnvBase):
         task.features[K.COMMANDS] = cmd.copy()
         c = task.cfg
         self._obs[:, 0:3] = cmd * np.array([c.scale_lin_cmd, c.scale_lin_cmd, c.scale_ang])
+        if self.obs_history:
+            self._hist[self._fresh, :, 0:3] = self._obs[self._fresh, None, 0:3]
         if tensordict is not None:
             tensordict.set(K.COMMANDS, torch.as_tensor(cmd, dtype=torch.float32))
             obs = tensordict.get(K.OBSERVATION).clone()
             obs[:, 0:3] = torch.as_tensor(self._obs[:, 0:3], dtype=torch.float32)
             tensordict.set(K.OBSERVATION, obs)
+            if self.obs_history:
+                n = self._obs.shape[0]
+                tensordict.set(K.OBSERVATION_HISTORY, torch.from_numpy(self._hist.reshape(n, -1).astype(np.float32)))
 
     def get_sim_state(self) -> dict:
         """Physics, task and observation state of every robot (numpy), for exact resume."""
         return {"backend": self.backend.state_dict(), "task": self.task.state_dict(), "obs": self._obs.copy(),
-                "hist": self._hist.copy()}
+                "hist": self._hist.copy(), "fresh": self._fresh.copy()}
 
     def set_sim_state(self, state: dict) -> None:
         if state["obs"].shape != self._obs.shape:
@@ -186,6 +194,7 @@ class Go1Env(EnvBase):
         self.task.load_state_dict(state["task"])
         self._obs[...] = state["obs"]
         self._hist[...] = hist
+        self._fresh[...] = state.get("fresh", False)
 
     def _outputs(self, **extra: torch.Tensor) -> TensorDict:
         out = features_to_tensors(self.task, self._obs)
@@ -204,6 +213,7 @@ class Go1Env(EnvBase):
         self.task.reset(ids)
         self._obs[ids] = self.task.observation(ids)
         self._hist[ids] = self._obs[ids, None]
+        self._fresh[ids] = True
         zeros = torch.zeros((*self.batch_size, 1), dtype=torch.bool)
         return self._outputs(done=zeros, terminated=zeros.clone(), truncated=zeros.clone())
 
@@ -219,6 +229,7 @@ class Go1Env(EnvBase):
         self.task.apply_action(action, q_base)
         self.backend.step(self.task_cfg.n_substeps)
         self.task.after_physics(time_before)
+        self._fresh[:] = False
         if self.obs_history:
             self._hist[:, :-1] = self._hist[:, 1:]
             self._hist[:, -1] = self._obs
