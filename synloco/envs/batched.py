@@ -174,8 +174,7 @@ class Go1Env(EnvBase):
             obs[:, 0:3] = torch.as_tensor(self._obs[:, 0:3], dtype=torch.float32)
             tensordict.set(K.OBSERVATION, obs)
             if self.obs_history:
-                n = self._obs.shape[0]
-                tensordict.set(K.OBSERVATION_HISTORY, torch.from_numpy(self._hist.reshape(n, -1).astype(np.float32)))
+                tensordict.set(K.OBSERVATION_HISTORY, self._history_tensor())
 
     def get_sim_state(self) -> dict:
         """Physics, task and observation state of every robot (numpy), for exact resume."""
@@ -196,11 +195,14 @@ class Go1Env(EnvBase):
         self._hist[...] = hist
         self._fresh[...] = state.get("fresh", False)
 
+    def _history_tensor(self) -> torch.Tensor:
+        """The observation history as the env emits it: (N, H * 49) float32, oldest first."""
+        return torch.from_numpy(self._hist.reshape(self._hist.shape[0], -1).astype(np.float32))
+
     def _outputs(self, **extra: torch.Tensor) -> TensorDict:
         out = features_to_tensors(self.task, self._obs)
         if self.obs_history:
-            n = self._obs.shape[0]
-            out[K.OBSERVATION_HISTORY] = torch.from_numpy(self._hist.reshape(n, -1).astype(np.float32))
+            out[K.OBSERVATION_HISTORY] = self._history_tensor()
         out.update(extra)
         # every value was built here with the env's batch size and device: skip the
         # per-key validation of TensorDict(...) (a quarter of the env's own time per step)
