@@ -30,7 +30,7 @@ policy:
   # Both networks also read the H observations before the current one (not in the paper, whose
   # actor sees one observation): the env's observation_history. 0 = the paper's actor.
   # 5 on seed 1 of recipe=synloco: falls 6.4 / 12.2 % against 7.9 / 12.6 %, no trot at 0.25-0.5 m/s,
-  # 3.5 h on 2 cores against 1.8 (results/recipe/obs_history/)
+  # 1.3 times the training time (results/recipe/obs_history/)
   obs_history: 0
 
 # Hydra writes nothing of its own: a run's folder is run_dir, else runs/go1__<name>__<seed>__<time>
