@@ -126,6 +126,13 @@ def load_runs(out: Path) -> dict[tuple[str, int], list[dict]]:
     return runs
 
 
+def _nan_median(values) -> float:
+    """The median of the finite values, NaN when there are none (a run that logs no such value)."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    return float(np.median(values)) if values.size else float("nan")
+
+
 def summarise(runs: dict[tuple[str, int], list[dict]], criteria, window: int) -> dict:
     """Steps to each criterion per run, the mean per loop and the ratio synloco / rsl_rl."""
     table = {"window": window, "criteria": list(criteria), "runs": {}, "ratio": {}}
@@ -133,7 +140,7 @@ def summarise(runs: dict[tuple[str, int], list[dict]], criteria, window: int) ->
         table["runs"][f"{loop}_s{seed}"] = {
             "frames": h[-1]["train/frames"], "final_lin_vel_error": float(moving_average(
                 series(h, "train/lin_vel_error"), window)[-1]),
-            "final_lr": h[-1].get("train/lr"), "median_lr": float(np.nanmedian(series(h, "train/lr_mean"))),
+            "final_lr": h[-1].get("train/lr"), "median_lr": _nan_median(series(h, "train/lr_mean")),
             "steps_to": {str(c): steps_to_reach(h, c, window) for c in criteria}}
     for c in criteria:
         means = {}

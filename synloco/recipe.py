@@ -207,8 +207,7 @@ def _reward(run: Running, cfg) -> None:
     composer = run.reward
     args = reward_arguments(cfg, run.planner, composer.dt, extra_terms=composer.terms)
     rebuilt = make_reward_transform(**args)
-    for term in rebuilt.terms.values():
-        composer.replace_term(term.clone())
+    composer.replace_term(*(term.clone() for term in rebuilt.terms.values()))
     for name, weight in rebuilt.weights.items():
         composer.set_weight(name, weight)
     composer.weighted_sum.only_positive = rebuilt.only_positive

@@ -644,9 +644,28 @@ def test_missing_input_key_when_attached_in_a_compose_or_to_a_transformed_env():
     base = KeyContractEnv(batch_size=[2])
     with pytest.raises(R.MissingRewardInputError, match="'base_height'"):
         TransformedEnv(base, Compose(ExcludeTransform(keys.BASE_HEIGHT), R.BaseHeight()))
+    with pytest.raises(R.MissingRewardInputError, match="'base_height'"):  # the composer checks its terms
+        TransformedEnv(base, Compose(ExcludeTransform(keys.BASE_HEIGHT), R.make_reward_transform(R.PAPER_WEIGHTS)))
     without_commands = TransformedEnv(base, ExcludeTransform(keys.COMMANDS))
     with pytest.raises(R.MissingRewardInputError, match="reads 'commands'"):
         TransformedEnv(without_commands, R.TrackingAngVel(), auto_unwrap=False)
+
+
+def test_replaced_terms_compute_with_their_new_parameters_on_the_attached_env():
+    env = TransformedEnv(KeyContractEnv(batch_size=[2]), R.make_reward_transform(R.PAPER_WEIGHTS))
+    composer = env.transform
+    td = env.reset()
+    before = composer(td.clone())[keys.REWARD_TERMS, "tracking_lin_vel"]
+    composer.replace_term(R.TrackingLinVel(tracking_sigma=0.05), R.BaseHeight())
+    assert composer.terms["tracking_lin_vel"].sigma == 0.05 and list(composer.terms) == list(R.PAPER_WEIGHTS)
+    after = composer(td.clone())[keys.REWARD_TERMS, "tracking_lin_vel"]
+    # exp(-e / sigma): the same error under a 5x smaller sigma gives the 5th power of the kernel
+    assert (before < 0.99).all()
+    torch.testing.assert_close(after, before**5)
+    check_env_specs(env)
+    with pytest.raises(ValueError, match="no term .termination. to replace"):
+        composer.replace_term(R.TrackingLinVel(), R.Termination())
+    assert composer.terms["tracking_lin_vel"].sigma == 0.05  # nothing replaced
 
 
 def test_missing_input_key_in_data():

@@ -144,7 +144,8 @@ class RewardTerm(Transform):
 
     def set_container(self, container: Transform | EnvBase) -> None:
         super().set_container(container)
-        check_inputs_against_parent(self)
+        if not getattr(container, "checks_its_terms", False):
+            check_inputs_against_parent(self)
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(name={self.name!r}, in_keys={self.in_keys})"
@@ -156,21 +157,30 @@ class RewardTerm(Transform):
 _CHECK_IN_PROGRESS: ContextVar[bool] = ContextVar("synloco_reward_check", default=False)
 
 
-def check_inputs_against_parent(term: RewardTerm) -> None:
-    """Checks ``term``'s in_keys against its parent env's spec, if it has a parent yet."""
+def parent_observation_spec(transform: Transform) -> Composite | None:
+    """The observation spec of ``transform``'s parent env (the env up to it), or None without one yet.
+
+    Building the parent clones the transforms before ``transform``; the ones among them that check
+    their own parent on attachment skip it while this runs.
+    """
     if _CHECK_IN_PROGRESS.get():
-        return
+        return None
     token = _CHECK_IN_PROGRESS.set(True)
     try:
-        parent = term.parent
-        spec = None if parent is None else parent.full_observation_spec
+        parent = transform.parent
+        return None if parent is None else parent.full_observation_spec.clone()
     except Exception:
         # Some upstream transforms cannot build specs before they are
         # initialised (e.g. a lazy ObservationNorm); the same check then runs
         # in transform_observation_spec when the env builds its specs.
-        spec = None
+        return None
     finally:
         _CHECK_IN_PROGRESS.reset(token)
-        term.empty_cache()
+        transform.empty_cache()
+
+
+def check_inputs_against_parent(term: RewardTerm) -> None:
+    """Checks ``term``'s in_keys against its parent env's spec, if it has a parent yet."""
+    spec = parent_observation_spec(term)
     if spec is not None:
         term.check_inputs(spec)

@@ -35,7 +35,7 @@ from collections.abc import Mapping, Sequence
 import torch
 from tensordict import TensorDictBase
 from torchrl.data import Composite, Unbounded
-from torchrl.envs import Compose, Transform
+from torchrl.envs import Compose, EnvBase, Transform
 
 from synloco import keys
 from synloco.rewards.base import (
@@ -43,6 +43,7 @@ from synloco.rewards.base import (
     RewardTerm,
     check_keys_provided,
     check_number,
+    parent_observation_spec,
 )
 from synloco.rewards.registry import TERM_REGISTRY, get_term_class, suggest, term_params
 
@@ -149,8 +150,9 @@ class RewardComposer(Compose):
     """A :class:`~torchrl.envs.Compose` of reward terms followed by their :class:`WeightedRewardSum`.
 
     When attached to an env (``TransformedEnv(env, composer)``,
-    ``env.append_transform(composer)``, inside another Compose) each term
-    checks at once that the env provides every key it reads.
+    ``env.append_transform(composer)``, inside another Compose) it checks at
+    once that the env provides every key each term reads: one build of the
+    env up to it, each term seeing the keys of the terms before it.
 
     Args:
         terms: the term transforms, with distinct names.
@@ -172,6 +174,20 @@ class RewardComposer(Compose):
             )
         super().__init__(*terms, WeightedRewardSum({n: weights[n] for n in names}, dt,
                                                    only_positive=only_positive))
+
+    #: its terms leave the attachment check to it (:meth:`RewardTerm.set_container`)
+    checks_its_terms = True
+
+    def set_container(self, container: Transform | EnvBase) -> None:
+        super().set_container(container)
+        self.check_terms()
+
+    def check_terms(self) -> None:
+        """Raises :class:`MissingRewardInputError` if the env up to here lacks a key some term reads."""
+        spec = parent_observation_spec(self)
+        if spec is not None:
+            for term in self.terms.values():
+                spec = term.transform_observation_spec(spec)
 
     @property
     def terms(self) -> dict[str, RewardTerm]:
@@ -201,22 +217,25 @@ class RewardComposer(Compose):
             raise ValueError(f"RewardComposer: no term {name!r} in this reward; its terms: {list(self.terms)}")
         self.weighted_sum.weights[name] = check_number(f"reward term {name!r}", "weight", weight)
 
-    def replace_term(self, term: RewardTerm) -> None:
-        """Puts ``term`` where the term of the same name stands (new parameters, the same output key).
+    def replace_term(self, *terms: RewardTerm) -> None:
+        """Puts each term where the term of the same name stands (new parameters, the same output key).
 
-        The term is checked against the env at once, as at construction; the old one is detached.
+        The terms are checked against the env at once, as at construction; the old ones are detached.
         """
         names = list(self.terms)
-        if term.name not in names:
-            raise ValueError(f"RewardComposer: no term {term.name!r} to replace; its terms: {names}")
-        index = names.index(term.name)
+        unknown = [term.name for term in terms if term.name not in names]
+        if unknown:
+            raise ValueError(f"RewardComposer: no term {unknown[0]!r} to replace; its terms: {names}")
         self.empty_cache()
         if self.parent is not None:
             self.parent.empty_cache()
-        old = self.transforms[index]
-        self.transforms[index] = term
-        old.reset_parent()
-        term.set_container(self)
+        for term in terms:
+            index = names.index(term.name)
+            old = self.transforms[index]
+            self.transforms[index] = term
+            old.reset_parent()
+            term.set_container(self)
+        self.check_terms()
 
     def clone(self) -> RewardComposer:
         return type(self)([t.clone() for t in self.terms.values()], self.weights, self.dt,
