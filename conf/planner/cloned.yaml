@@ -16,4 +16,7 @@ symmetric: false
 # Extension (not in the paper, whose rhythm is fixed at the clone's 1.5 Hz): > 0 gives the policy a 13th
 # action that sets the planner's rate, (1 + phase_rate clip(a, -1, 1)) times the clone's, at every step
 # (e.g. 0.5: 0.75-2.25 Hz), so a pushed robot may step sooner. 0 = the paper's 12 actions.
+# 0.3 on seed 1 of recipe=synloco from scratch: 1.18-1.63 Hz rising with speed, v_x within 10 % and 2-3 deg
+# of heading change on the 10 deg slopes on both presets, but falls 9.1 / 14.3 % against 7.9 / 12.6 % and
+# no trot at 0.25 m/s (results/recipe/phase_rate/scratch/)
 phase_rate: 0.0
