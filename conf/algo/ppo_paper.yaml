@@ -15,7 +15,8 @@ iterations: 300  # 29.5 M env steps, legged_gym's flat-ground budget
 lr: 1.0e-3
 adaptive_lr: true
 desired_kl: 0.01
-gamma: 0.99
+gamma: 0.99  # 0.995 (a 4 s horizon): seed 1's falls under the training push 7.9 -> 5.2 % (fast), 12.6 -> 10.7 % (menagerie),
+             # but no trot at 0.25-0.5 m/s and a joystick yaw error of 0.146 / 0.171 rad/s (results/recipe/gamma/)
 lmbda: 0.95
 entropy_coef: 0.01
 clip_epsilon: 0.2
