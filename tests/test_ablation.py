@@ -80,3 +80,20 @@ def test_the_evaluation_table_gives_each_arms_mean_and_spread_and_its_steps_to_t
     # cut at a budget of 2 M steps, the first seed no longer reaches it
     assert ablation(runs, tmp_path / "cut", budget=2e6, criterion=0.35)["experiments"]["synloco"][
         "steps_to_criterion"] == [None, None]
+
+
+STUDY = Path(__file__).resolve().parents[1] / "results" / "ablation" / "recipe"
+
+
+def test_the_committed_ablation_tables_are_what_the_tool_makes_of_the_committed_jobs(tmp_path):
+    """results/ablation/recipe/: every number of its tables comes from the jobs' committed config, metrics
+    and evaluations (``python -m synloco.eval.ablation results/ablation/recipe/*_s* --out ...``)."""
+    jobs = sorted(p for p in STUDY.glob("*_s*") if p.is_dir())
+    assert {p.name for p in jobs} >= {"synloco_s0", "synloco_s1", "ablation_no_cpg_s0"}
+    summary = ablation(jobs, tmp_path, criterion=0.25)
+    for table in ("table_eval_fast.md", "table_eval_menagerie.md"):
+        assert (tmp_path / table).read_text() == (STUDY / table).read_text(), table
+    committed = json.loads((STUDY / "ablation.json").read_text())
+    for name, exp in summary["experiments"].items():
+        assert exp["steps_to_criterion"] == committed["experiments"][name]["steps_to_criterion"], name
+    assert summary["budget_frames"] == committed["budget_frames"] == 300 * 4096 * 24
