@@ -89,7 +89,7 @@ def test_the_committed_ablation_tables_are_what_the_tool_makes_of_the_committed_
     """results/ablation/recipe/: every number of its tables comes from the jobs' committed config, metrics
     and evaluations (``python -m synloco.eval.ablation results/ablation/recipe/*_s* --out ...``)."""
     jobs = sorted(p for p in STUDY.glob("*_s*") if p.is_dir())
-    assert {p.name for p in jobs} >= {"synloco_s0", "synloco_s1", "ablation_no_cpg_s0"}
+    assert {p.name for p in jobs} >= {"synloco_s0", "synloco_s1", "ablation_no_cpg_s0", "ablation_no_bc_s0"}
     summary = ablation(jobs, tmp_path, criterion=0.25)
     for table in ("table_eval_fast.md", "table_eval_menagerie.md"):
         assert (tmp_path / table).read_text() == (STUDY / table).read_text(), table
