@@ -3,6 +3,8 @@
 import json
 from pathlib import Path
 
+import pytest
+
 from synloco.eval.ablation import ablation
 
 
@@ -67,7 +69,7 @@ def test_the_evaluation_table_gives_each_arms_mean_and_spread_and_its_steps_to_t
     summary = ablation(runs, tmp_path / "out", criterion=0.35)
     assert summary["experiments"]["synloco"]["steps_to_criterion"] == [3e6, None]
     assert summary["experiments"]["ablation_no_cpg"]["steps_to_criterion"] == [1e6]
-    assert set(summary["tables"]) == {"eval_fast"}  # no run has an eval_menagerie folder
+    assert set(summary["tables"]) == {"eval_fast", "summary"}  # no run has an eval_menagerie folder
     lines = (tmp_path / "out" / "table_eval_fast.md").read_text().splitlines()
     assert lines[0] == "| metric | synloco (2 seeds) |"
     rows = {line.split(" | ")[0][2:]: line.split(" | ")[1].rstrip(" |") for line in lines[2:]}
@@ -77,9 +79,40 @@ def test_the_evaluation_table_gives_each_arms_mean_and_spread_and_its_steps_to_t
     assert rows["joystick wz MAE (rad/s)"] == f"{wz} ± 0.000"
     rear = format(real["fixed"]["0.5"]["gait"]["clearance_rear_m"], ".3f")
     assert rows["foot clearance, rear (m) @ 0.5"] == f"{rear} ± 0.000"
+    summary_lines = (tmp_path / "out" / "table_summary.md").read_text().splitlines()
+    assert summary_lines[2] == "| | `synloco` (2 seeds) | `ablation_no_cpg` (1 seed) |"
+    cells = {c[0]: c[1:] for line in summary_lines if line.startswith("| ")
+             for c in [[x.strip() for x in line.strip("|").split("|")]]}
+    assert cells["env steps (M) to lin-vel error < 0.35 m/s"] == ["3.0 (1 of 2 not reached)", "1.0"]
+    speeds = " / ".join(sorted(real["fixed"], key=float))
+    v = [(real["fixed"][k]["trunk"]["velocity_mean"] + other["fixed"][k]["trunk"]["velocity_mean"]) / 2
+         for k in sorted(real["fixed"], key=float)]
+    assert cells[f"v_x (m/s), {speeds} m/s"] == [
+        " / ".join(f"{x:.3f}" for x in v) + f" (std ≤ {abs(vx - 0.3) / 2:.3f})", "not evaluated"]
+    falls = 100 * (1 - real["robustness"]["training_pushes"]["survival_rate"])
+    assert cells["falls with the training pushes (%, 20 s)"][0] == f"{falls:.1f} ± 0.0"
     # cut at a budget of 2 M steps, the first seed no longer reaches it
     assert ablation(runs, tmp_path / "cut", budget=2e6, criterion=0.35)["experiments"]["synloco"][
         "steps_to_criterion"] == [None, None]
+
+
+def test_training_facts_are_the_last_iterations_tracking_falls_per_finished_episode_and_phase_starts():
+    from synloco.eval.ablation import training_facts
+
+    rows = [{"train/iteration": i, "train/lin_vel_error": 1.0, "train/ang_vel_error": 2.0, "train/phase": 1,
+             "time/iteration_s": 36.0} for i in range(1, 41)]
+    for r in rows[10:]:
+        r["train/phase"] = 2 if r["train/iteration"] < 25 else 3
+    for r in rows[-10:]:
+        r["train/lin_vel_error"], r["train/ang_vel_error"] = 0.2, 0.4
+    rows[-1].update({"train/fall_fraction": 0.5, "train/episodes_done": 30})  # 15 falls
+    rows[-2].update({"train/fall_fraction": 0.0, "train/episodes_done": 10})
+    rows[5].update({"train/fall_fraction": 1.0, "train/episodes_done": 100})  # before the last 30
+    facts = training_facts(rows)
+    assert facts["lin_vel_error"] == pytest.approx(0.2) and facts["ang_vel_error"] == pytest.approx(0.4)
+    assert facts["fall_fraction"] == pytest.approx(15 / 40)
+    assert facts["phase_starts"] == [11, 25]
+    assert facts["hours"] == pytest.approx(40 * 36 / 3600)
 
 
 STUDY = Path(__file__).resolve().parents[1] / "results" / "ablation" / "recipe"
@@ -91,9 +124,13 @@ def test_the_committed_ablation_tables_are_what_the_tool_makes_of_the_committed_
     jobs = sorted(p for p in STUDY.glob("*_s*") if p.is_dir())
     assert {p.name for p in jobs} >= {"synloco_s0", "synloco_s1", "ablation_no_cpg_s0", "ablation_no_bc_s0"}
     summary = ablation(jobs, tmp_path, criterion=0.25)
-    for table in ("table_eval_fast.md", "table_eval_menagerie.md"):
+    for table in ("table_eval_fast.md", "table_eval_menagerie.md", "table_summary.md"):
         assert (tmp_path / table).read_text() == (STUDY / table).read_text(), table
     committed = json.loads((STUDY / "ablation.json").read_text())
     for name, exp in summary["experiments"].items():
         assert exp["steps_to_criterion"] == committed["experiments"][name]["steps_to_criterion"], name
     assert summary["budget_frames"] == committed["budget_frames"] == 300 * 4096 * 24
+    readme = (STUDY / "README.md").read_text()
+    begin, end = "<!-- table_summary.md (the ablation tool writes it) -->\n", "<!-- end of table_summary.md -->"
+    assert begin in readme and end in readme, "the README embeds table_summary.md between its markers"
+    assert readme.split(begin)[1].split(end)[0] == (STUDY / "table_summary.md").read_text()

@@ -15,6 +15,12 @@ env steps each seed needed to bring the training commands' linear-velocity error
 (a 10-iteration moving average), and every row of ``synloco.eval.compare`` over the seeds'
 ``RUN_DIR/<eval>/metrics.json`` (``python -m synloco.evaluate ... out_dir=RUN_DIR/<eval>``), as the
 mean and the standard deviation over seeds. A run without that folder is left out of that table.
+
+``<out>/table_summary.md`` condenses them, an arm per column (``synloco`` first): training (steps to
+the criterion, the last 10 iterations' tracking errors, the share of the last 30 iterations' finished
+episodes that ended in a fall, the iterations the recipe's phases began at, the summed iteration time)
+and, per contact preset, the rows of ``SUMMARY`` with the speeds of a row joined by " / " (the mean over
+seeds, then the largest std of the row where there are several seeds).
 """
 
 from __future__ import annotations
@@ -42,6 +48,26 @@ CURVES = {  # metric key -> y label
 }
 
 
+SUMMARY = (  # (title, compare.rows labels or per-speed label stems, transform, format)
+    ("v_x (m/s)", ("v_x (m/s)",), None, ".3f"),
+    ("duty factor (mean of 4 feet)", ("duty factor (mean of 4)",), None, ".2f"),
+    ("diagonal correlation", ("diagonal correlation",), None, ".2f"),
+    ("gait frequency (Hz)", ("gait frequency (Hz)",), None, ".2f"),
+    ("foot clearance, front (cm)", ("foot clearance, front (m)",), lambda v: 100 * v, ".1f"),
+    ("foot clearance, rear (cm)", ("foot clearance, rear (m)",), lambda v: 100 * v, ".1f"),
+    ("roll std (deg)", ("roll std (deg)",), None, ".2f"),
+    ("pitch std (deg)", ("pitch std (deg)",), None, ".2f"),
+    ("cost of transport", ("cost of transport",), None, ".2f"),
+    ("joystick v_x / v_y / w_z error (m/s, m/s, rad/s)",
+     ("joystick vx MAE (m/s)", "joystick vy MAE (m/s)", "joystick wz MAE (rad/s)"), None, ".3f"),
+    ("falls with the training pushes (%, 20 s)", ("training_pushes: survival",), lambda v: 100 * (1 - v), ".1f"),
+    ("10° up / down slope: speed / the 0.5 m/s command (%)",
+     ("slope_up_10deg: speed ratio", "slope_down_10deg: speed ratio"), lambda v: 100 * v, ".0f"),
+    ("10° up / down slope: heading change in 10 s (deg)",
+     ("slope_up_10deg: heading change (deg)", "slope_down_10deg: heading change (deg)"), None, ".0f"),
+)
+
+
 def read_run(run_dir: Path) -> tuple[str, list[dict]]:
     """(experiment name, the run's metrics rows, one per iteration)."""
     cfg = yaml.safe_load((run_dir / "config.yaml").read_text())
@@ -67,17 +93,94 @@ def _cell(values: list[float], fmt: str) -> str:
     return mean if len(values) == 1 else f"{mean} ± {format(float(np.std(values)), fmt)}"
 
 
+def _joined(items: list[list[float]], fmt: str) -> str:
+    """'a / b / c', each the mean over seeds ('-' where none has it), then the largest std over seeds."""
+    if not any(items):
+        return "-"
+    text = " / ".join("-" if not vs else format(float(np.mean(vs)), fmt) for vs in items)
+    spreads = [float(np.std(vs)) for vs in items if len(vs) > 1]
+    if spreads:
+        text += f" ± {format(max(spreads), fmt)}" if len(items) == 1 else f" (std ≤ {format(max(spreads), fmt)})"
+    return text
+
+
+def _steps_cell(steps: list[float | None]) -> str:
+    got = [s / 1e6 for s in steps if s is not None]
+    missed = len(steps) - len(got)
+    cell = _cell(got, ".1f") if got else "not reached"
+    return cell + (f" ({missed} of {len(steps)} not reached)" if got and missed else "")
+
+
+def training_facts(history: list[dict]) -> dict:
+    """One run's end of training: the last 10 iterations' mean lin-vel and yaw-rate errors, the share of
+    the last 30 iterations' finished episodes that ended in a fall, the first iteration of each recipe
+    phase after the first, and the summed iteration time in hours."""
+    last10, last30 = history[-10:], [r for r in history[-30:] if r.get("train/fall_fraction") is not None]
+    episodes = sum(r.get("train/episodes_done", 0) for r in last30)
+    phases, prev = [], history[0].get("train/phase")
+    for r in history[1:]:
+        if r.get("train/phase") != prev:
+            phases.append(r["train/iteration"])
+            prev = r.get("train/phase")
+    yaw = [r["train/ang_vel_error"] for r in last10 if r.get("train/ang_vel_error") is not None]
+    return {"lin_vel_error": float(np.mean([r["train/lin_vel_error"] for r in last10])),
+            "ang_vel_error": float(np.mean(yaw)) if yaw else None,
+            "fall_fraction": (sum(r["train/fall_fraction"] * r.get("train/episodes_done", 0) for r in last30)
+                              / episodes if episodes else None),
+            "phase_starts": phases,
+            "hours": sum(r.get("time/iteration_s", 0.0) for r in history) / 3600}
+
+
+def summary_table(names: list[str], facts: dict[str, list[dict]], steps: dict[str, list[float | None]],
+                  reports: dict[str, dict[str, list[dict]]], criterion: float) -> str:
+    """Markdown: a training table, then one table of ``SUMMARY`` rows per evaluation folder in ``reports``."""
+    head = ["| | " + " | ".join(f"`{n}` ({len(facts[n])} seed{'s' * (len(facts[n]) > 1)})" for n in names) + " |",
+            "|---|" + "---|" * len(names)]
+
+    def phases(runs: list[dict]) -> str:
+        starts = [r["phase_starts"] for r in runs]
+        if not all(len(s) == len(starts[0]) for s in starts) or not starts[0]:
+            return "; ".join(" / ".join(map(str, s)) or "-" for s in starts)
+        per_phase = list(zip(*starts))  # each phase's start over the seeds
+        return " / ".join(str(min(s)) if min(s) == max(s) else f"{min(s)}-{max(s)}" for s in per_phase)
+
+    lines = ["**Training**", "", *head,
+             f"| env steps (M) to lin-vel error < {criterion:g} m/s | "
+             + " | ".join(_steps_cell(steps[n]) for n in names) + " |",
+             "| lin-vel / yaw-rate error, last 10 iterations (m/s, rad/s) | " + " | ".join(
+                 _joined([[r[k] for r in facts[n] if r[k] is not None] for k in ("lin_vel_error", "ang_vel_error")], ".3f")
+                 for n in names) + " |",
+             "| falls, of the episodes finished in the last 30 iterations (%) | " + " | ".join(
+                 _joined([[100 * r["fall_fraction"] for r in facts[n] if r["fall_fraction"] is not None]], ".1f")
+                 for n in names) + " |",
+             "| iterations the recipe's phases after the first began at | "
+             + " | ".join(phases(facts[n]) for n in names) + " |",
+             "| iteration time, summed (h) | " + " | ".join(_joined([[r["hours"] for r in facts[n]]], ".2f")
+                                                          for n in names) + " |"]
+    for folder, by_name in reports.items():
+        every = compare.rows([m for ms in by_name.values() for m in ms])
+        lines += ["", f"**Evaluation: each job's `{folder}/`**", "", *head]
+        for title, stems, transform, fmt in SUMMARY:
+            got = [(label, get) for label, get, _ in every
+                   if label in stems or any(label.startswith(f"{s} @ ") for s in stems)]
+            if not got:
+                continue
+            at = [label.split(" @ ")[1] for label, _ in got if " @ " in label]
+            cells = []
+            for n in names:
+                items = [[(transform or float)(v) for m in by_name.get(n, []) if (v := get(m)) is not None]
+                         for _, get in got]
+                cells.append(_joined(items, fmt) if n in by_name else "not evaluated")
+            lines.append(f"| {title}{', ' + ' / '.join(at) + ' m/s' if at else ''} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def evaluation_table(reports: dict[str, list[dict]], steps: dict[str, list[float | None]], criterion: float) -> str:
     """Markdown, one column per experiment: the steps to ``criterion`` and every compare row, mean ± std."""
     names = list(reports)
     lines = ["| metric | " + " | ".join(f"{n} ({len(reports[n])} seeds)" for n in names) + " |",
              "|---|" + "---|" * len(names)]
-    cells = []
-    for n in names:
-        got = [s / 1e6 for s in steps.get(n, []) if s is not None]
-        missed = len(steps.get(n, [])) - len(got)
-        cell = _cell(got, ".1f") if got else "not reached"
-        cells.append(cell + (f" ({missed} of {len(steps[n])} not reached)" if got and missed else ""))
+    cells = [_steps_cell(steps.get(n, [])) for n in names]
     lines.append(f"| env steps (M) to lin-vel error < {criterion:g} m/s | " + " | ".join(cells) + " |")
     for label, get, fmt in compare.rows([m for ms in reports.values() for m in ms]):
         row = [_cell([v for m in reports[n] if (v := get(m)) is not None], fmt) for n in names]
@@ -118,9 +221,11 @@ def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, windo
     for name, history in rows.values():
         runs[name].append(curve_series(history))
     budget = budget or min(s["train/frames"][-1] for group in runs.values() for s in group)
-    steps = defaultdict(list)
+    steps, facts = defaultdict(list), defaultdict(list)
     for name, history in rows.values():
-        steps[name].append(steps_to_reach([r for r in history if r["train/frames"] <= budget], criterion, window))
+        within = [r for r in history if r["train/frames"] <= budget]
+        steps[name].append(steps_to_reach(within, criterion, window))
+        facts[name].append(training_facts(within))
     grid = np.linspace(0, budget, 200)
     summary, panels = {"budget_frames": float(budget), "criterion": criterion, "experiments": {}, "tables": {}}, {}
     for key, label in CURVES.items():
@@ -140,6 +245,7 @@ def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, windo
     path = plot_learning_panels(panels, out / "learning_curves.png",
                                 title=f"Learning curves at an equal budget of {budget / 1e6:.1f} M env steps")
     summary["plot"] = str(path)
+    evaluated = {}
     for folder in evals:
         reports = defaultdict(list)
         for d in run_dirs:
@@ -149,6 +255,11 @@ def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, windo
             table = out / f"table_{folder}.md"
             table.write_text(evaluation_table(dict(reports), steps, criterion) + "\n")
             summary["tables"][folder] = str(table)
+            evaluated[folder] = dict(reports)
+    names = sorted(runs, key=lambda n: (n != "synloco", n))
+    table = out / "table_summary.md"
+    table.write_text(summary_table(names, facts, steps, evaluated, criterion) + "\n")
+    summary["tables"]["summary"] = str(table)
     (out / "ablation.json").write_text(json.dumps(summary, indent=2))
     return summary
 
