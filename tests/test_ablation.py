@@ -115,13 +115,14 @@ def test_training_facts_are_the_last_iterations_tracking_falls_per_finished_epis
     assert facts["hours"] == pytest.approx(40 * 36 / 3600)
 
 
-STUDY = Path(__file__).resolve().parents[1] / "results" / "ablation" / "recipe"
+STUDY = Path(__file__).resolve().parents[1] / "results" / "ablation"
 
 
 def test_the_committed_ablation_tables_are_what_the_tool_makes_of_the_committed_jobs(tmp_path):
-    """results/ablation/recipe/: every number of its tables comes from the jobs' committed config, metrics
-    and evaluations (``python -m synloco.eval.ablation results/ablation/recipe/*_s* --out ...``)."""
-    jobs = sorted(p for p in STUDY.glob("*_s*") if p.is_dir())
+    """results/ablation/: every number of its tables comes from the jobs' committed config, metrics
+    and evaluations (``python -m synloco.eval.ablation results/ablation/*_s[0-9] --out ...``)."""
+    jobs = sorted(STUDY.glob("*_s[0-9]"))
+    assert all(p.is_dir() for p in jobs), jobs
     assert {p.name for p in jobs} >= {"synloco_s0", "synloco_s1", "ablation_no_cpg_s0", "ablation_no_bc_s0"}
     summary = ablation(jobs, tmp_path, criterion=0.25)
     for table in ("table_eval_fast.md", "table_eval_menagerie.md", "table_summary.md"):
@@ -134,3 +135,15 @@ def test_the_committed_ablation_tables_are_what_the_tool_makes_of_the_committed_
     begin, end = "<!-- table_summary.md (the ablation tool writes it) -->\n", "<!-- end of table_summary.md -->"
     assert begin in readme and end in readme, "the README embeds table_summary.md between its markers"
     assert readme.split(begin)[1].split(end)[0] == (STUDY / "table_summary.md").read_text()
+
+
+def test_a_path_that_is_not_a_run_is_refused_with_its_name(tmp_path):
+    table = tmp_path / "table_summary.md"
+    table.write_text("| |\n")
+    with pytest.raises(FileNotFoundError, match="table_summary.md is not a training run's folder"):
+        ablation([table], tmp_path / "out")
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "config.yaml").write_text("name: synloco\n")
+    with pytest.raises(FileNotFoundError, match="has no metrics.jsonl or metrics.jsonl.gz"):
+        ablation([run], tmp_path / "out")

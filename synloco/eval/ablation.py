@@ -70,6 +70,8 @@ SUMMARY = (  # (title, compare.rows labels or per-speed label stems, transform, 
 
 def read_run(run_dir: Path) -> tuple[str, list[dict]]:
     """(experiment name, the run's metrics rows, one per iteration)."""
+    if not (run_dir / "config.yaml").is_file():
+        raise FileNotFoundError(f"{run_dir} is not a training run's folder: it has no config.yaml")
     cfg = yaml.safe_load((run_dir / "config.yaml").read_text())
     logs = [p for p in (run_dir / "metrics.jsonl", run_dir / "metrics.jsonl.gz") if p.is_file()]
     if not logs:
