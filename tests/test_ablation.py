@@ -3,6 +3,7 @@
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from synloco.eval.ablation import ablation
@@ -91,9 +92,26 @@ def test_the_evaluation_table_gives_each_arms_mean_and_spread_and_its_steps_to_t
         " / ".join(f"{x:.3f}" for x in v) + f" (std ≤ {abs(vx - 0.3) / 2:.3f})", "not evaluated"]
     falls = 100 * (1 - real["robustness"]["training_pushes"]["survival_rate"])
     assert cells["falls with the training pushes (%, 20 s)"][0] == f"{falls:.1f} ± 0.0"
+    assert Path(summary["gait_plot"]).stat().st_size > 20_000
     # cut at a budget of 2 M steps, the first seed no longer reaches it
     assert ablation(runs, tmp_path / "cut", budget=2e6, criterion=0.35)["experiments"]["synloco"][
         "steps_to_criterion"] == [None, None]
+
+
+def test_the_gait_panels_hold_each_seeds_values_against_the_commanded_speed():
+    from synloco.eval.ablation import gait_panels
+
+    real = json.loads(REPORT.read_text())
+    sliding = json.loads(REPORT.read_text())
+    sliding["fixed"]["0.5"]["gait"]["frequency_hz"] = None  # no foot lifted at 0.5 m/s
+    panels = gait_panels({"eval_fast": {"synloco": [real, sliding]}}, ["synloco"])
+    speeds, ratio = panels["v_x / commanded v_x"][("synloco", "fast")]
+    assert list(speeds) == sorted(float(k) for k in real["fixed"])
+    assert ratio[0, 0] == pytest.approx(real["fixed"]["0.25"]["trunk"]["velocity_mean"] / 0.25)
+    _, freq = panels["gait frequency (Hz)"][("synloco", "fast")]
+    assert freq.shape == (2, len(speeds)) and np.isnan(freq[1, 1]) and freq[0, 1] == real["fixed"]["0.5"]["gait"]["frequency_hz"]
+    _, clearance = panels["foot clearance, front (cm)"][("synloco", "fast")]
+    assert clearance[0, 1] == pytest.approx(100 * real["fixed"]["0.5"]["gait"]["clearance_front_m"])
 
 
 def test_training_facts_are_the_last_iterations_tracking_falls_per_finished_episode_and_phase_starts():

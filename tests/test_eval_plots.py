@@ -44,6 +44,7 @@ def test_every_plot_writes_a_png(rollout, tmp_path):
     velocities = command + np.random.default_rng(1).normal(0.0, 0.05, (5, t.size))
     steps = np.arange(10) * 1e5
     curves = {"synloco": (steps, np.random.rand(3, 10)), "scratch": (steps, np.random.rand(2, 10))}
+    speeds = np.array([0.25, 0.5, 0.75, 1.0])
     paths = [
         plots.plot_contact_pattern(contacts, DT, tmp_path / "gait.png"),
         plots.plot_velocity_tracking(t, command, velocities, tmp_path / "tracking.png"),
@@ -54,6 +55,9 @@ def test_every_plot_writes_a_png(rollout, tmp_path):
         plots.plot_learning_curves(curves, tmp_path / "curves.png", ylabel="mean tracking reward"),
         plots.plot_learning_panels({"tracking": curves, "episode length": curves, "slope": curves},
                                    tmp_path / "panels.png"),
+        plots.plot_speed_panels({"duty factor": {("synloco", "fast"): (speeds, np.random.rand(3, 4)),
+                                                 ("scratch", "menagerie"): (speeds, np.full((1, 4), np.nan))}},
+                                tmp_path / "speeds.png"),
     ]
     for path in paths:
         assert_png(path)
@@ -73,6 +77,10 @@ def test_plots_reject_bad_shapes(tmp_path):
         plots.plot_learning_curves({}, tmp_path / "x.png", ylabel="y")
     with pytest.raises(ValueError, match="empty panel"):
         plots.plot_learning_panels({"tracking": {}}, tmp_path / "x.png")
+    with pytest.raises(ValueError, match="empty panel"):
+        plots.plot_speed_panels({"duty factor": {}}, tmp_path / "x.png")
+    with pytest.raises(ValueError, match="values of 'synloco' must have shape"):
+        plots.plot_speed_panels({"duty factor": {("synloco", "fast"): ([0.5, 1.0], np.zeros((2, 3)))}}, tmp_path / "x.png")
 
 
 def test_trunk_table_files_show_ours_beside_paper(tmp_path):

@@ -10,6 +10,9 @@ common budget (the smallest run's, or ``--budget``), so experiments compare at
 an equal number of environment steps (SYNLOCO's claim: the CPG prior and
 behaviour cloning make learning faster).
 
+``<out>/gait.png``: the ``GAIT`` rows of the evaluations against the commanded speed, an arm per
+colour and a contact preset per line style.
+
 The tables (``<out>/table_<eval>.md``, one per evaluation folder in ``--evals``): per experiment the
 env steps each seed needed to bring the training commands' linear-velocity error under ``--criterion``
 (a 10-iteration moving average), and every row of ``synloco.eval.compare`` over the seeds'
@@ -36,7 +39,7 @@ import yaml
 
 from synloco.eval import compare
 from synloco.eval.curves import load_metrics, steps_to_reach
-from synloco.eval.plots import plot_learning_panels
+from synloco.eval.plots import plot_learning_panels, plot_speed_panels
 
 EVALS = ("eval_fast", "eval_menagerie")  # one evaluation folder per contact preset
 
@@ -66,6 +69,36 @@ SUMMARY = (  # (title, compare.rows labels or per-speed label stems, transform, 
     ("10° up / down slope: heading change in 10 s (deg)",
      ("slope_up_10deg: heading change (deg)", "slope_down_10deg: heading change (deg)"), None, ".0f"),
 )
+
+
+GAIT = (  # (panel label, per-speed label stem of compare.rows, scale; None: divide by the commanded speed)
+    ("v_x / commanded v_x", "v_x (m/s)", None),
+    ("duty factor (mean of 4 feet)", "duty factor (mean of 4)", 1.0),
+    ("gait frequency (Hz)", "gait frequency (Hz)", 1.0),
+    ("diagonal correlation (trot > 0.5)", "diagonal correlation", 1.0),
+    ("foot clearance, front (cm)", "foot clearance, front (m)", 100.0),
+    ("cost of transport", "cost of transport", 1.0),
+)
+
+
+def gait_panels(evaluated: dict[str, dict[str, list[dict]]], names: list[str]) -> dict:
+    """``plot_speed_panels``'s input: per ``GAIT`` panel, each experiment and evaluation folder's
+    values (seeds, speeds), NaN where a seed has none."""
+    panels = {}
+    for title, stem, scale in GAIT:
+        curves = {}
+        for folder, by_name in evaluated.items():
+            every = compare.rows([m for ms in by_name.values() for m in ms])
+            got = [(float(label.split(" @ ")[1]), get) for label, get, _ in every if label.startswith(f"{stem} @ ")]
+            if not got:
+                continue
+            speeds = np.array([s for s, _ in got])
+            for n in (n for n in names if n in by_name):
+                v = np.array([[np.nan if (x := get(m)) is None else x for _, get in got] for m in by_name[n]], float)
+                curves[(n, folder.removeprefix("eval_"))] = (speeds, v / speeds if scale is None else v * scale)
+        if curves:
+            panels[title] = curves
+    return panels
 
 
 def read_run(run_dir: Path) -> tuple[str, list[dict]]:
@@ -259,6 +292,9 @@ def ablation(run_dirs: list[Path], out: Path, budget: float | None = None, windo
             summary["tables"][folder] = str(table)
             evaluated[folder] = dict(reports)
     names = sorted(runs, key=lambda n: (n != "synloco", n))
+    if panels := gait_panels(evaluated, names):
+        summary["gait_plot"] = str(plot_speed_panels(panels, out / "gait.png", title="The gaits against the "
+                                                     "commanded speed (mean and std over seeds)"))
     table = out / "table_summary.md"
     table.write_text(summary_table(names, facts, steps, evaluated, criterion) + "\n")
     summary["tables"]["summary"] = str(table)

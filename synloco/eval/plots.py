@@ -206,3 +206,44 @@ def plot_learning_panels(
         ax.set_visible(False)
     fig.suptitle(title)
     return _save(fig, path)
+
+
+def plot_speed_panels(
+    panels: Mapping[str, Mapping[tuple[str, str], tuple[Sequence[float], Sequence[Sequence[float]]]]],
+    path: str | Path,
+    title: str = "Evaluation against the commanded speed",
+) -> Path:
+    """Evaluation metrics against the commanded forward speed, one panel each (the ablations' gaits).
+
+    ``panels`` maps a y label to ``{(experiment, preset): (speeds (S,), values (seeds, S))}``, NaN
+    where a seed has no value (no foot lifted: no frequency to measure). A point is the mean over the
+    seeds that have it, its bar their std; an experiment keeps its colour and a preset its line style
+    in every panel.
+    """
+    if not panels or not all(panels.values()):
+        raise ValueError("panels is empty or has an empty panel: give at least one experiment per panel")
+    experiments = list(dict.fromkeys(e for curves in panels.values() for e, _ in curves))
+    presets = list(dict.fromkeys(p for curves in panels.values() for _, p in curves))
+    cols = min(3, len(panels))
+    rows = -(-len(panels) // cols)
+    fig = Figure(figsize=(4.6 * cols, 3.4 * rows), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(rows, cols)).ravel()
+    for ax, (ylabel, curves) in zip(axes, panels.items()):
+        for (experiment, preset), (speeds, values) in curves.items():
+            x = _check(f"speeds of {experiment!r}", np.asarray(speeds, dtype=np.float64), (None,))
+            v = _check(f"values of {experiment!r}", np.atleast_2d(np.asarray(values, dtype=np.float64)), (None, x.size))
+            seen = np.isfinite(v)
+            n = seen.sum(axis=0)
+            mean = np.where(n > 0, np.where(seen, v, 0.0).sum(axis=0) / np.maximum(n, 1), np.nan)
+            std = np.sqrt(np.where(seen, (v - mean) ** 2, 0.0).sum(axis=0) / np.maximum(n, 1))
+            k, dash = experiments.index(experiment), "-" if presets.index(preset) == 0 else "--"
+            ax.errorbar(x, mean, yerr=std, fmt=f"C{k}o{dash}", ms=4, lw=1.3, capsize=2,
+                        label=f"{experiment}, {preset} ({v.shape[0]} seed{'s' * (v.shape[0] > 1)})")
+        ax.set_xlabel("commanded v_x (m/s)")
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=6)
+    for ax in axes[len(panels):]:
+        ax.set_visible(False)
+    fig.suptitle(title)
+    return _save(fig, path)
