@@ -141,7 +141,8 @@ def test_the_committed_ablation_tables_are_what_the_tool_makes_of_the_committed_
     and evaluations (``python -m synloco.eval.ablation results/ablation/*_s[0-9] --out ...``)."""
     jobs = sorted(STUDY.glob("*_s[0-9]"))
     assert all(p.is_dir() for p in jobs), jobs
-    assert {p.name for p in jobs} >= {"synloco_s0", "synloco_s1", "ablation_no_cpg_s0", "ablation_no_bc_s0"}
+    assert {p.name for p in jobs} >= {"synloco_s0", "synloco_s1", "ablation_no_cpg_s0", "ablation_no_cpg_s1",
+                                      "ablation_no_bc_s0"}
     summary = ablation(jobs, tmp_path, criterion=0.25)
     for table in ("table_eval_fast.md", "table_eval_menagerie.md", "table_summary.md"):
         assert (tmp_path / table).read_text() == (STUDY / table).read_text(), table
