@@ -81,6 +81,11 @@ GAIT = (  # (panel label, per-speed label stem of compare.rows, scale; None: div
 )
 
 
+def _matching(every: list, stems: tuple[str, ...]) -> list:
+    """The (label, getter) of ``compare.rows`` whose label is one of ``stems`` or a stem at a speed."""
+    return [(label, get) for label, get, _ in every if label in stems or any(label.startswith(f"{s} @ ") for s in stems)]
+
+
 def gait_panels(evaluated: dict[str, dict[str, list[dict]]], names: list[str]) -> dict:
     """``plot_speed_panels``'s input: per ``GAIT`` panel, each experiment and evaluation folder's
     values (seeds, speeds), NaN where a seed has none."""
@@ -89,10 +94,10 @@ def gait_panels(evaluated: dict[str, dict[str, list[dict]]], names: list[str]) -
         curves = {}
         for folder, by_name in evaluated.items():
             every = compare.rows([m for ms in by_name.values() for m in ms])
-            got = [(float(label.split(" @ ")[1]), get) for label, get, _ in every if label.startswith(f"{stem} @ ")]
+            got = [(label, get) for label, get in _matching(every, (stem,)) if " @ " in label]
             if not got:
                 continue
-            speeds = np.array([s for s, _ in got])
+            speeds = np.array([float(label.split(" @ ")[1]) for label, _ in got])
             for n in (n for n in names if n in by_name):
                 v = np.array([[np.nan if (x := get(m)) is None else x for _, get in got] for m in by_name[n]], float)
                 curves[(n, folder.removeprefix("eval_"))] = (speeds, v / speeds if scale is None else v * scale)
@@ -152,11 +157,7 @@ def training_facts(history: list[dict]) -> dict:
     phase after the first, and the summed iteration time in hours."""
     last10, last30 = history[-10:], [r for r in history[-30:] if r.get("train/fall_fraction") is not None]
     episodes = sum(r.get("train/episodes_done", 0) for r in last30)
-    phases, prev = [], history[0].get("train/phase")
-    for r in history[1:]:
-        if r.get("train/phase") != prev:
-            phases.append(r["train/iteration"])
-            prev = r.get("train/phase")
+    phases = [b["train/iteration"] for a, b in zip(history, history[1:]) if a.get("train/phase") != b.get("train/phase")]
     yaw = [r["train/ang_vel_error"] for r in last10 if r.get("train/ang_vel_error") is not None]
     return {"lin_vel_error": float(np.mean([r["train/lin_vel_error"] for r in last10])),
             "ang_vel_error": float(np.mean(yaw)) if yaw else None,
@@ -196,8 +197,7 @@ def summary_table(names: list[str], facts: dict[str, list[dict]], steps: dict[st
         every = compare.rows([m for ms in by_name.values() for m in ms])
         lines += ["", f"**Evaluation: each job's `{folder}/`**", "", *head]
         for title, stems, transform, fmt in SUMMARY:
-            got = [(label, get) for label, get, _ in every
-                   if label in stems or any(label.startswith(f"{s} @ ") for s in stems)]
+            got = _matching(every, stems)
             if not got:
                 continue
             at = [label.split(" @ ")[1] for label, _ in got if " @ " in label]

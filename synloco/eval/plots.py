@@ -7,6 +7,7 @@ folder, and returns the path. Legs are ordered FR, FL, RR, RL.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -232,10 +233,9 @@ def plot_speed_panels(
         for (experiment, preset), (speeds, values) in curves.items():
             x = _check(f"speeds of {experiment!r}", np.asarray(speeds, dtype=np.float64), (None,))
             v = _check(f"values of {experiment!r}", np.atleast_2d(np.asarray(values, dtype=np.float64)), (None, x.size))
-            seen = np.isfinite(v)
-            n = seen.sum(axis=0)
-            mean = np.where(n > 0, np.where(seen, v, 0.0).sum(axis=0) / np.maximum(n, 1), np.nan)
-            std = np.sqrt(np.where(seen, (v - mean) ** 2, 0.0).sum(axis=0) / np.maximum(n, 1))
+            with warnings.catch_warnings():  # a speed no seed has stays NaN: not drawn
+                warnings.simplefilter("ignore", RuntimeWarning)
+                mean, std = np.nanmean(v, axis=0), np.nanstd(v, axis=0)
             k, dash = experiments.index(experiment), "-" if presets.index(preset) == 0 else "--"
             ax.errorbar(x, mean, yerr=std, fmt=f"C{k}o{dash}", ms=4, lw=1.3, capsize=2,
                         label=f"{experiment}, {preset} ({v.shape[0]} seed{'s' * (v.shape[0] > 1)})")
